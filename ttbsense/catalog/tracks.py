@@ -1,0 +1,108 @@
+"""Ballasted track parameters (TTB-2D §4.2), per unit of the 2D model (one rail line = both rails)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ttbsense.catalog.vehicles import NON_NEGATIVE, POSITIVE, RATIO, _check_fields, _replace
+from ttbsense.errors import require, unknown_name
+
+
+@dataclass(frozen=True)
+class TrackSpec:
+    """Rail (EB beam) - pad - sleeper - ballast - sub-ballast - ground. SI units.
+
+    On the bridge the sleeper rests on the deck through the ballast spring/damper
+    (``ballast_on_bridge``; ballast mass smeared on the deck) or through an under-sleeper pad
+    (no mass). The set that does not apply is ignored (0 in the registry).
+    """
+
+    rail_youngs_modulus_Pa: float
+    rail_second_moment_m4: float
+    rail_mass_kg_m: float
+    rail_damping_ratio: float  # Rayleigh, xi (0.001 = 0.1 %)
+    pad_stiffness_N_m: float
+    pad_damping_Ns_m: float
+    sleeper_spacing_m: float
+    sleeper_mass_kg: float
+    ballast_mass_kg: float  # per sleeper
+    ballast_stiffness_N_m: float
+    ballast_damping_Ns_m: float
+    subballast_stiffness_N_m: float
+    subballast_damping_Ns_m: float
+    ballast_on_bridge: bool
+    bridge_ballast_mass_kg: float  # per sleeper, smeared on the deck (used if ballast_on_bridge)
+    bridge_ballast_stiffness_N_m: float
+    bridge_ballast_damping_Ns_m: float
+    bridge_pad_stiffness_N_m: float  # under-sleeper pad (used if not ballast_on_bridge)
+    bridge_pad_damping_Ns_m: float
+    source: str = ""
+
+    def __post_init__(self):
+        require(isinstance(self.ballast_on_bridge, (bool, np.bool_)), "track.ballast_on_bridge",
+                self.ballast_on_bridge, "True or False")
+        object.__setattr__(self, "ballast_on_bridge", bool(self.ballast_on_bridge))
+        active = "bridge_ballast" if self.ballast_on_bridge else "bridge_pad"
+        rules = {f: POSITIVE for f in (
+            "rail_youngs_modulus_Pa", "rail_second_moment_m4", "rail_mass_kg_m", "pad_stiffness_N_m",
+            "sleeper_spacing_m", "sleeper_mass_kg", "ballast_mass_kg", "ballast_stiffness_N_m",
+            "subballast_stiffness_N_m", f"{active}_stiffness_N_m")}
+        for f in ("pad_damping_Ns_m", "ballast_damping_Ns_m", "subballast_damping_Ns_m",
+                  "bridge_ballast_mass_kg", "bridge_ballast_stiffness_N_m", "bridge_ballast_damping_Ns_m",
+                  "bridge_pad_stiffness_N_m", "bridge_pad_damping_Ns_m"):
+            rules.setdefault(f, NON_NEGATIVE)
+        rules[f"{active}_stiffness_N_m"] = (POSITIVE[0], f"finite > 0 (ballast_on_bridge={self.ballast_on_bridge})")
+        rules["rail_damping_ratio"] = RATIO
+        _check_fields(self, "track", rules)
+
+    @property
+    def rail_EI_Nm2(self) -> float:
+        """Rail bending stiffness E·I [N m²]."""
+        return self.rail_youngs_modulus_Pa * self.rail_second_moment_m4
+
+    @property
+    def bridge_support(self) -> tuple[float, float, float]:
+        """(k [N/m], c [N s/m], mass smeared on the deck per sleeper [kg]) of the sleeper-deck link."""
+        if self.ballast_on_bridge:
+            return (self.bridge_ballast_stiffness_N_m, self.bridge_ballast_damping_Ns_m,
+                    self.bridge_ballast_mass_kg)
+        return self.bridge_pad_stiffness_N_m, self.bridge_pad_damping_Ns_m, 0.0
+
+    def with_(self, **changes) -> TrackSpec:
+        """Copy with some fields changed (validated)."""
+        return _replace(self, "track", changes)
+
+
+_ZHAI = TrackSpec(
+    rail_youngs_modulus_Pa=2.059e11, rail_second_moment_m4=2 * 3.217e-5, rail_mass_kg_m=2 * 60.64,
+    rail_damping_ratio=0.001, pad_stiffness_N_m=6.5e7, pad_damping_Ns_m=7.5e4, sleeper_spacing_m=0.6,
+    sleeper_mass_kg=2 * 125.5, ballast_mass_kg=531.4, ballast_stiffness_N_m=1.3775e8,
+    ballast_damping_Ns_m=5.88e4, subballast_stiffness_N_m=7.75e7, subballast_damping_Ns_m=3.115e4,
+    ballast_on_bridge=True, bridge_ballast_mass_kg=531.4, bridge_ballast_stiffness_N_m=1.3775e8,
+    bridge_ballast_damping_Ns_m=5.88e4, bridge_pad_stiffness_N_m=0.0, bridge_pad_damping_Ns_m=0.0,
+    source="Zhai, Wang & Lin (2004), JSV 270:673-683; values as coded in TTB-2D TrackProp files",
+)
+
+#: Track presets; "Zhai2004" (ballast on the bridge) is the default.
+TRACKS: dict[str, TrackSpec] = {
+    "Zhai2004": _ZHAI,
+    "Zhai2004_no_ballast_on_bridge": _ZHAI.with_(
+        ballast_on_bridge=False, bridge_ballast_mass_kg=0.0, bridge_ballast_stiffness_N_m=0.0,
+        bridge_ballast_damping_Ns_m=0.0, bridge_pad_stiffness_N_m=1.2e8, bridge_pad_damping_Ns_m=6.0e5,
+        source=_ZHAI.source + " (pad under sleeper on the bridge, no ballast)"),
+}
+
+
+def get_track(name: str) -> TrackSpec:
+    """Track preset by name."""
+    if isinstance(name, TrackSpec):
+        return name
+    try:
+        return TRACKS[name]
+    except (KeyError, TypeError):
+        raise unknown_name("track.preset", str(name), TRACKS) from None
+
+
+__all__ = ["TrackSpec", "TRACKS", "get_track"]

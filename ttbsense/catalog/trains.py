@@ -1,0 +1,58 @@
+"""Preset convoys (TTB-2D A01_Train, §3.8) and the convoy axle layout (§2)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+
+from ttbsense.catalog.vehicles import VehicleSpec, get_vehicle
+from ttbsense.errors import require, unknown_name
+
+_ICE = ("AVE_S103_C1", "AVE_S103_C2367", "AVE_S103_C2367", "AVE_S103_C45", "AVE_S103_C45",
+        "AVE_S103_C2367", "AVE_S103_C2367", "AVE_S103_C8")
+
+#: Preset convoys, leading vehicle first.
+TRAINS: dict[str, tuple[str, ...]] = {
+    "Manchester_x1": ("Manchester_Benchmark",),
+    "ICE3_8car": _ICE,
+    "Eurostar_11": ("Eurostar_Locomotive", "Eurostar_EC1", *("Eurostar_EC2_EC8",) * 7,
+                    "Eurostar_EC9", "Eurostar_Locomotive"),
+    "ChineseStar_4": ("ChineseStar_PowerCar", *("DoubleDeck_Coach",) * 3),
+    "Pioneer_M": ("Pioneer_M",),
+    "Pioneer_R": ("Pioneer_R",),
+    "Shinkansen_S300": ("Shinkansen_S300",),
+}
+
+
+def get_train(name: str) -> tuple[VehicleSpec, ...]:
+    """Vehicle specs of a preset convoy, leading vehicle first."""
+    require(isinstance(name, str), "train.preset", name, "a preset train name")
+    try:
+        return tuple(get_vehicle(v) for v in TRAINS[name])
+    except KeyError:
+        raise unknown_name("train.preset", name, TRAINS) from None
+
+
+def axle_layout(vehicles: Iterable[VehicleSpec | str]) -> tuple[np.ndarray, np.ndarray]:
+    """Convoy axle positions behind the train's leading axle [m] (vehicles coupled end to end).
+
+    Returns (D (nveh,), offsets (nveh, 4)) with D_1 = 0,
+    D_n = D_{n-1} + Lb_{n-1}/2 + L_{n-1} + Le_R(n-1) + Le_F(n) - Lb_n/2, offsets = D_n + axle offsets.
+    """
+    specs = [get_vehicle(v) for v in vehicles]
+    require(len(specs) > 0, "train.vehicles", specs, "at least one vehicle")
+    lead = [0.0]
+    for prev, veh in zip(specs, specs[1:]):
+        lead.append(lead[-1] + prev.bogie_wheelbase_m / 2 + prev.bogie_spacing_m + prev.rear_overhang_m
+                    + veh.front_overhang_m - veh.bogie_wheelbase_m / 2)
+    lead = np.array(lead)
+    return lead, lead[:, None] + np.array([s.axle_offsets_m for s in specs])
+
+
+def train_length_m(vehicles: Iterable[VehicleSpec | str]) -> float:
+    """TL: first to last axle [m]."""
+    return float(axle_layout(vehicles)[1][-1, -1])
+
+
+__all__ = ["TRAINS", "get_train", "axle_layout", "train_length_m"]

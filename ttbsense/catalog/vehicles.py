@@ -1,0 +1,182 @@
+"""Rail vehicle parameters (2D half-car: body, 2 bogies, 4 wheelsets), as coded in TTB-2D §3.7.
+
+All values are per 2D model: primary k/c per wheelset, secondary k/c per bogie. SI units.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+from dataclasses import dataclass
+
+import numpy as np
+
+from ttbsense.errors import check_keys, require, unknown_name
+
+# Validation rules shared by the catalog specs: (test on a float, allowed-text).
+POSITIVE = (lambda v: 0.0 < v < math.inf, "finite > 0")
+NON_NEGATIVE = (lambda v: 0.0 <= v < math.inf, "finite >= 0")
+RATIO = (lambda v: 0.0 <= v < 1.0, "0 <= value < 1")
+
+
+def _check_fields(obj, label: str, rules: dict) -> None:
+    """Check numeric fields of a frozen dataclass and store them as float.
+
+    ``rules`` maps field name -> (test, allowed). A failure raises ScenarioError naming
+    ``label.field``. A None value is skipped (optional field).
+    """
+    for field, (test, allowed) in rules.items():
+        value = getattr(obj, field)
+        if value is None:
+            continue
+        ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
+        require(ok and not math.isnan(value) and test(float(value)), f"{label}.{field}", value, allowed)
+        object.__setattr__(obj, field, float(value))
+
+
+def _replace(obj, label: str, changes: dict):
+    """dataclasses.replace with a 'did you mean' error for unknown field names."""
+    check_keys(label, changes, [f.name for f in dataclasses.fields(obj)])
+    return dataclasses.replace(obj, **changes)
+
+
+@dataclass(frozen=True)
+class VehicleSpec:
+    """One vehicle. Lengths m, masses kg, inertias kg m², k N/m, c N s/m.
+
+    Both bogies are identical (TTB Q-bogie: half-wheelbase b = bogie_wheelbase_m/2 front and rear).
+    """
+
+    name: str
+    body_mass_kg: float
+    body_pitch_inertia_kg_m2: float
+    bogie_spacing_m: float  # L, distance between bogie centres
+    front_overhang_m: float  # Le_F: front bogie centre to vehicle front end (coupling point)
+    rear_overhang_m: float  # Le_R: rear bogie centre to vehicle rear end
+    bogie_mass_kg: float
+    bogie_pitch_inertia_kg_m2: float
+    bogie_wheelbase_m: float  # axle spacing within each bogie
+    wheelset_mass_kg: float
+    primary_stiffness_N_m: float  # per wheelset
+    primary_damping_Ns_m: float
+    secondary_stiffness_N_m: float  # per bogie
+    secondary_damping_Ns_m: float
+    cg_to_front_bogie_m: float | None = None  # TTB Body.L_F (None -> L/2, or L - d_B if d_B given)
+    cg_to_rear_bogie_m: float | None = None  # TTB Body.L_B
+    source: str = ""
+
+    def __post_init__(self):
+        require(isinstance(self.name, str) and self.name != "", "vehicle.name", self.name, "a non-empty string")
+        label = f"vehicle {self.name!r}"
+        rules = {f: POSITIVE for f in (
+            "body_mass_kg", "body_pitch_inertia_kg_m2", "bogie_spacing_m", "bogie_mass_kg",
+            "bogie_pitch_inertia_kg_m2", "bogie_wheelbase_m", "wheelset_mass_kg",
+            "primary_stiffness_N_m", "secondary_stiffness_N_m", "cg_to_front_bogie_m", "cg_to_rear_bogie_m")}
+        rules.update({f: NON_NEGATIVE for f in (
+            "front_overhang_m", "rear_overhang_m", "primary_damping_Ns_m", "secondary_damping_Ns_m")})
+        _check_fields(self, label, rules)
+        d_sum = self.front_bogie_arm_m + self.rear_bogie_arm_m
+        require(math.isclose(d_sum, self.bogie_spacing_m, rel_tol=1e-9),
+                f"{label}.cg_to_front_bogie_m + cg_to_rear_bogie_m", d_sum,
+                f"bogie_spacing_m = {self.bogie_spacing_m!r} (set both arms when changing L)")
+
+    @property
+    def front_bogie_arm_m(self) -> float:
+        """d_F: body CG to front bogie centre [m]."""
+        if self.cg_to_front_bogie_m is not None:
+            return self.cg_to_front_bogie_m
+        if self.cg_to_rear_bogie_m is not None:
+            return self.bogie_spacing_m - self.cg_to_rear_bogie_m
+        return self.bogie_spacing_m / 2
+
+    @property
+    def rear_bogie_arm_m(self) -> float:
+        """d_B: body CG to rear bogie centre [m]."""
+        if self.cg_to_rear_bogie_m is not None:
+            return self.cg_to_rear_bogie_m
+        return self.bogie_spacing_m - self.front_bogie_arm_m
+
+    @property
+    def axle_offsets_m(self) -> np.ndarray:
+        """(4,) axle offsets behind the leading axle [m]: [0, Lb, L, L + Lb]."""
+        L, lb = self.bogie_spacing_m, self.bogie_wheelbase_m
+        return np.array([0.0, lb, lb / 2 + L - lb / 2, lb / 2 + L + lb / 2])
+
+    @property
+    def total_mass_kg(self) -> float:
+        """Body + 2 bogies + 4 wheelsets [kg]."""
+        return self.body_mass_kg + 2 * self.bogie_mass_kg + 4 * self.wheelset_mass_kg
+
+    @property
+    def length_m(self) -> float:
+        """Coupling point to coupling point, Le_F + L + Le_R [m]."""
+        return self.front_overhang_m + self.bogie_spacing_m + self.rear_overhang_m
+
+    def with_(self, **changes) -> VehicleSpec:
+        """Copy with some fields changed (validated)."""
+        return _replace(self, f"vehicle {self.name!r}", changes)
+
+
+def _spec(name, m, ic, L, le, mb, ib, lb, mw, kp, cp, ks, cs, d=(None, None), source=""):
+    return VehicleSpec(name, m, ic, L, le[0], le[1], mb, ib, lb, mw, kp, cp, ks, cs, d[0], d[1], source)
+
+
+_TTB = "values as coded in TTB-2D TrainProp_{}.m"
+_AVE = "Goicolea (2014), AVE S103 / ICE3 Velaro E; " + _TTB
+_CHN = "Zhai, Wang & Cai (2009); " + _TTB
+_EUR = "Domenech (2014), Eurostar; " + _TTB
+
+#: The 14 TTB-2D vehicles (§3.7). Columns: m, I_c, L, (Le_F, Le_R), m_B, I_B, L_B, m_w, k_p, c_p, k_s, c_s.
+VEHICLES: dict[str, VehicleSpec] = {v.name: v for v in (
+    _spec("Manchester_Benchmark", 32000, 1.97e6, 19, (3.0, 3.0), 2615, 1476, 2.56, 1813,
+          2.4e6, 8.0e3, 8.6e5, 4.0e4,
+          source="Iwnicki (1998), Manchester benchmark; " + _TTB.format("Manchester_BenchMark")),
+    _spec("AVE_S103_C1", 47800, 1957888, 17.375, (4.76, 3.70), 3500, 1715, 2.5, 1800,
+          2.4e6, 2.0e4, 7.0e5, 4.0e4, source=_AVE.format("AVE_S103_ICE3_Velaro_E_C1")),
+    _spec("AVE_S103_C2367", 47800, 1957888, 17.375, (3.70, 3.70), 3500, 1715, 2.5, 1800,
+          2.4e6, 2.0e4, 7.0e5, 4.0e4, source=_AVE.format("AVE_S103_ICE3_Velaro_E_C2367")),
+    _spec("AVE_S103_C45", 41200, 1687552, 17.375, (3.70, 3.70), 3500, 1372, 2.5, 1800,
+          2.4e6, 2.0e4, 7.0e5, 4.0e4, source=_AVE.format("AVE_S103_ICE3_Velaro_E_C45")),
+    _spec("AVE_S103_C8", 47800, 1957888, 17.375, (3.70, 4.76), 3500, 1715, 2.5, 1800,
+          2.4e6, 2.0e4, 7.0e5, 4.0e4, source=_AVE.format("AVE_S103_ICE3_Velaro_E_C8")),
+    _spec("Eurostar_Locomotive", 51500, 1.05e6, 14, (6.275, 6.275), 2200, 1900, 3, 1700,
+          2.6e6, 1.2e4, 3.26e6, 9.0e4, source=_EUR.format("Eurostar_Locomotive")),
+    # Data oddity kept: k_s = 9e4 N/m gives a 2.34 m static body sag and a 0.31 Hz bounce.
+    _spec("Eurostar_EC1", 35860, 1.658e6, 18.7, (3.8, 3.8), 2200, 1900, 3, 1700,
+          2.6e6, 1.2e4, 9.0e4, 2.0e4, d=(5.448, 13.252), source=_EUR.format("Eurostar_EC1")),
+    # Data oddities kept: c_s = 0 (marked "???" in the file) and Le = 0, so the rear axles of one
+    # car coincide with the front axles of the next (articulated Jacobs bogie as two full bogies).
+    _spec("Eurostar_EC2_EC8", 22525, 8.1e5, 18.7, (0.0, 0.0), 2900, 2508, 3, 1900,
+          2.0e6, 1.2e4, 5.8e5, 0.0, d=(8.926, 9.774), source=_EUR.format("Eurostar_EC2_EC8")),
+    _spec("Eurostar_EC9", 27122, 1.254e6, 18.7, (3.265, 3.265), 2900, 2508, 3, 1900,
+          1.32e6, 1.2e4, 2.5e5, 2.0e4, d=(5.448, 13.252), source=_EUR.format("Eurostar_EC9")),
+    _spec("ChineseStar_PowerCar", 59364.2, 1.723e6, 11.46, (3.0, 3.0), 5630.8, 9487, 3.0, 1843.5,
+          4.7992e6, 6.0e4, 1.7716e6, 9.0e4, source=_CHN.format("ChineseStarPowerCar")),
+    _spec("DoubleDeck_Coach", 29600, 2.139e6, 18, (2.7, 2.7), 1700, 1700, 2.4, 1900,
+          1.746e6, 6.0e4, 8.2e5, 2.174e5, source=_CHN.format("DoubleDeckPassengerCoach")),
+    # Data oddity kept: Le = 9 m at each end (36 m vehicles).
+    _spec("Pioneer_M", 42400, 1.0644e6, 18, (9.0, 9.0), 3400, 7200, 2.5, 2200,
+          1.04e6, 3.0e4, 4.0e5, 3.3e4,
+          source="Antolin et al. (2013), Pioneer; " + _TTB.format("Pioneer_M_vehicle")),
+    _spec("Pioneer_R", 44000, 2.74e6, 18, (9.0, 9.0), 1700, 1700, 2.5, 1900,
+          7.0e5, 3.8e4, 3.5e5, 4.0e4,
+          source="Antolin et al. (2013), Pioneer; " + _TTB.format("Pioneer_R_vehicle")),
+    _spec("Shinkansen_S300", 41750, 2.08e6, 17.5, (3.75, 3.75), 3040, 3930, 2.5, 1780,
+          1.18e6, 3.92e4, 5.3e5, 9.02e4,
+          source="Wu & Yang (2003), Shinkansen 300; " + _TTB.format("ShinkansenS300")),
+)}
+
+
+def get_vehicle(name_or_spec: str | VehicleSpec) -> VehicleSpec:
+    """Vehicle by registry name; a VehicleSpec is returned unchanged."""
+    if isinstance(name_or_spec, VehicleSpec):
+        return name_or_spec
+    require(isinstance(name_or_spec, str), "train.vehicles", name_or_spec, "a vehicle name or VehicleSpec")
+    try:
+        return VEHICLES[name_or_spec]
+    except KeyError:
+        raise unknown_name("train.vehicles", name_or_spec, VEHICLES) from None
+
+
+__all__ = ["VehicleSpec", "VEHICLES", "get_vehicle"]

@@ -1,0 +1,44 @@
+"""Input errors that name the field, the bad value and what is allowed."""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+
+
+class ScenarioError(ValueError):
+    """Bad scenario input. The message names the field, the value and what is allowed."""
+
+
+def closest(name: str, valid: Iterable[str]) -> str | None:
+    """Closest valid name to ``name`` (case-insensitive), or None if nothing is close."""
+    valid = list(valid)
+    lowered = {v.lower(): v for v in valid}
+    match = difflib.get_close_matches(name.lower(), list(lowered), n=1, cutoff=0.5)
+    return lowered[match[0]] if match else None
+
+
+def unknown_name(field: str, name: str, valid: Iterable[str]) -> ScenarioError:
+    """Error for a name that is not in ``valid``, suggesting the closest valid one."""
+    valid = sorted(valid)
+    guess = closest(name, valid)
+    hint = f" Did you mean {guess!r}?" if guess else ""
+    return ScenarioError(f"{field}: unknown name {name!r}.{hint} Valid names: {', '.join(valid)}.")
+
+
+def check_keys(field: str, given: Iterable[str], allowed: Iterable[str]) -> None:
+    """Raise if ``given`` holds a key not in ``allowed``, suggesting the closest allowed key."""
+    allowed = sorted(allowed)
+    for key in given:
+        if key not in allowed:
+            guess = closest(key, allowed)
+            hint = f" Did you mean {guess!r}?" if guess else ""
+            raise ScenarioError(
+                f"{field}: unknown key {key!r}.{hint} Allowed keys: {', '.join(allowed)}."
+            )
+
+
+def require(condition: bool, field: str, value: object, allowed: str) -> None:
+    """Raise a ScenarioError naming ``field`` and ``value`` unless ``condition`` holds."""
+    if not condition:
+        raise ScenarioError(f"{field}: got {value!r}; allowed: {allowed}.")

@@ -1,0 +1,236 @@
+"""Track + bridge model: rail, pads, sleepers, ballast, sub-ballast and the bridge beam on supports.
+
+Layout of the infrastructure DOFs (natural numbering, as TTB-2D): rail (w, θ per node), sleepers,
+approach ballast masses, bridge (w, θ per node), after-bridge ballast masses. Fixed DOFs (rigid
+supports, pinned rail ends with the reduced track) keep their numbers; their rows and columns are
+zero in M, C and K, so they stay at zero. Up is positive; gravity is −9.81 m/s².
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse as sp
+
+from .catalog.bridges import BridgeSpec
+from .catalog.tracks import TrackSpec
+from .errors import ScenarioError
+from .fe.assembly import Triplets, constrain, rayleigh_coefficients
+from .fe.beam import Beam
+from .geometry import Layout
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True, eq=False)
+class SupportNode:
+    """A bridge support acting on the node nearest its requested position."""
+
+    x_m: float                 # bridge-local position of the node used
+    requested_x_m: float
+    node: int
+    vertical_stiffness_N_m: float     # inf = rigid
+    rotational_stiffness_Nm_rad: float
+
+
+@dataclass(frozen=True, eq=False)
+class Infrastructure:
+    """Assembled constant track + bridge matrices and the meshes that index them."""
+
+    layout: Layout
+    mass: sp.csr_matrix
+    damping: sp.csr_matrix
+    stiffness: sp.csr_matrix
+    fixed: np.ndarray                # bool mask of constrained DOFs
+    dof_x_m: np.ndarray              # position of every DOF (for banded ordering and plots)
+    running: Beam                    # the beam the wheels run on (rail, or the bridge if track-less)
+    bridge: Beam
+    rail: Beam | None
+    sleeper_dofs: np.ndarray
+    ballast_dofs: np.ndarray         # ground-track ballast masses (approach then after)
+    supports: tuple[SupportNode, ...]
+    bridge_frequencies_hz: np.ndarray   # bare beam on its supports
+    bridge_rayleigh: tuple[float, float]
+    rail_rayleigh: tuple[float, float] | None
+
+    @property
+    def n_dofs(self) -> int:
+        return self.mass.shape[0]
+
+
+def _beam(name: str, x: np.ndarray, EI: float, mu: float, first_dof: int) -> Beam:
+    n = len(x)
+    n_el = n - 1
+    return Beam(
+        name=name,
+        node_x_m=x,
+        EI_Nm2=np.full(n_el, float(EI)),
+        mass_kg_m=np.full(n_el, float(mu)),
+        dof_w=first_dof + 2 * np.arange(n),
+        dof_theta=first_dof + 2 * np.arange(n) + 1,
+    )
+
+
+def _beam_matrices(beam: Beam, n: int) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+    k_e, m_e = beam.element_matrices()
+    K, M = Triplets(n), Triplets(n)
+    K.add_blocks(beam.element_dofs, k_e)
+    M.add_blocks(beam.element_dofs, m_e)
+    return K.tocsr(), M.tocsr()
+
+
+def _place_supports(bridge: BridgeSpec, beam: Beam, x0: float) -> tuple[SupportNode, ...]:
+    local = beam.node_x_m - x0
+    out = []
+    for i, s in enumerate(bridge.supports):
+        if not (-1e-9 <= s.x_m <= local[-1] + 1e-6):
+            raise ScenarioError(
+                f"bridge.supports[{i}].x_m: got {s.x_m}; allowed: 0 … {local[-1]:.4g} m "
+                "(the bridge length used by the model)"
+            )
+        node = int(np.argmin(np.abs(local - s.x_m)))
+        if abs(local[node] - s.x_m) > 1e-6:
+            log.info("support %d moved from x = %.4f m to the nearest node at %.4f m",
+                     i, s.x_m, local[node])
+        out.append(SupportNode(float(local[node]), s.x_m, node, s.vertical_stiffness_N_m,
+                               s.rotational_stiffness_Nm_rad))
+    return tuple(out)
+
+
+def _support_terms(supports, beam: Beam, n: int) -> tuple[np.ndarray, Triplets]:
+    """Fixed-DOF mask and support springs of the bridge."""
+    fixed = np.zeros(n, bool)
+    springs = Triplets(n)
+    for s in supports:
+        for dof, k in ((beam.dof_w[s.node], s.vertical_stiffness_N_m),
+                       (beam.dof_theta[s.node], s.rotational_stiffness_Nm_rad)):
+            if math.isinf(k):
+                fixed[dof] = True
+            elif k > 0:
+                springs.add_diagonal(np.array([dof]), k)
+    return fixed, springs
+
+
+def beam_frequencies_hz(K: sp.spmatrix, M: sp.spmatrix, fixed: np.ndarray, count: int = 20) -> np.ndarray:
+    """Lowest natural frequencies of (K, M) with the fixed DOFs removed (no spurious modes)."""
+    free = ~fixed
+    Kf = K[free][:, free].toarray()
+    Mf = M[free][:, free].toarray()
+    n = Kf.shape[0]
+    lam = scipy.linalg.eigh(Kf, Mf, eigvals_only=True, subset_by_index=[0, min(count, n) - 1])
+    return np.sqrt(np.clip(lam, 0, None)) / (2 * np.pi)
+
+
+def build_infrastructure(layout: Layout, bridge: BridgeSpec, track: TrackSpec | None) -> Infrastructure:
+    """Assemble the track + bridge model for a layout (track=None: wheels run on the bridge)."""
+    n_el_b = layout.bridge_elements
+    x_bridge = layout.bridge_start_m + np.arange(n_el_b + 1) * (layout.bridge_length_m / n_el_b)
+    return _assemble(layout, bridge, track, x_bridge)
+
+
+def _assemble(layout: Layout, bridge_spec: BridgeSpec, track: TrackSpec | None,
+              x_bridge: np.ndarray) -> Infrastructure:
+    has_track = track is not None
+    if has_track:
+        s = layout.sleeper_spacing_m
+        n_r = layout.rail_elements
+        x_rail = np.arange(n_r + 1) * (layout.model_length_m / n_r)
+        n_sl = layout.n_sleepers
+        n_app = layout.n_approach_sleepers
+        n_on = layout.n_bridge_sleepers
+        n_aft = n_sl - n_app - n_on
+        rail = _beam("rail", x_rail, track.rail_EI_Nm2, track.rail_mass_kg_m, 0)
+        first_sleeper = 2 * (n_r + 1)
+        sleeper_dofs = first_sleeper + np.arange(n_sl)
+        app_ballast = first_sleeper + n_sl + np.arange(n_app)
+        first_bridge = app_ballast[-1] + 1 if n_app else first_sleeper + n_sl
+    else:
+        rail = None
+        n_sl = n_app = n_on = n_aft = 0
+        sleeper_dofs = app_ballast = np.zeros(0, int)
+        first_bridge = 0
+    bridge = _beam("bridge", x_bridge, bridge_spec.EI_Nm2, bridge_spec.mass_kg_m, first_bridge)
+    aft_ballast = first_bridge + 2 * bridge.n_nodes + np.arange(n_aft)
+    n = first_bridge + 2 * bridge.n_nodes + n_aft
+
+    supports = _place_supports(bridge_spec, bridge, layout.bridge_start_m)
+    fixed, springs = _support_terms(supports, bridge, n)
+
+    # Bridge: bare beam on its supports -> frequencies -> Rayleigh damping.
+    Kb, Mb = _beam_matrices(bridge, n)
+    Kb = Kb + springs.tocsr()
+    sub = np.sort(np.concatenate([bridge.dof_w, bridge.dof_theta]))
+    f_bridge = beam_frequencies_hz(Kb[sub][:, sub], Mb[sub][:, sub], fixed[sub])
+    omega = 2 * np.pi * f_bridge[f_bridge > 1e-4]
+    if len(omega) < 2:
+        raise ScenarioError("bridge.supports: the bridge has fewer than two flexible modes; "
+                            "allowed: supports that restrain rigid-body motion")
+    alpha_b, beta_b = rayleigh_coefficients(bridge_spec.damping_ratio, omega[0], omega[1])
+    K = Kb
+    M = Mb
+    C = alpha_b * Mb + beta_b * Kb
+    rail_rayleigh = None
+
+    if has_track:
+        Kr, Mr = _beam_matrices(rail, n)
+        alpha_r, beta_r = rayleigh_coefficients(track.rail_damping_ratio, omega[0], omega[1])
+        rail_rayleigh = (alpha_r, beta_r)
+        K, M, C = K + Kr, M + Mr, C + alpha_r * Mr + beta_r * Kr
+        Kt, Ct, Mt = Triplets(n), Triplets(n), Triplets(n)
+        rail_at_sleeper = rail.dof_w[np.arange(n_sl) * (n_r // (n_sl - 1))]
+        Kt.add_springs(rail_at_sleeper, sleeper_dofs, track.pad_stiffness_N_m)
+        Ct.add_springs(rail_at_sleeper, sleeper_dofs, track.pad_damping_Ns_m)
+        Mt.add_diagonal(sleeper_dofs, track.sleeper_mass_kg)
+        ground_sleepers = np.concatenate([sleeper_dofs[:n_app], sleeper_dofs[n_app + n_on:]])
+        ballast = np.concatenate([app_ballast, aft_ballast])
+        Kt.add_springs(ground_sleepers, ballast, track.ballast_stiffness_N_m)
+        Ct.add_springs(ground_sleepers, ballast, track.ballast_damping_Ns_m)
+        Mt.add_diagonal(ballast, track.ballast_mass_kg)
+        Kt.add_diagonal(ballast, track.subballast_stiffness_N_m)
+        Ct.add_diagonal(ballast, track.subballast_damping_Ns_m)
+        n_b = round((layout.bridge_elements / layout.bridge_length_m) * s)
+        bridge_sleepers = sleeper_dofs[n_app:n_app + n_on]
+        under = bridge.dof_w[np.arange(n_on) * n_b]
+        if track.ballast_on_bridge:
+            k_on, c_on = track.bridge_ballast_stiffness_N_m, track.bridge_ballast_damping_Ns_m
+            # Ballast mass smeared onto the deck: m*/n_b on every bridge w DOF (TTB-2D §4.6).
+            Mt.add_diagonal(bridge.dof_w, track.bridge_ballast_mass_kg / n_b)
+        else:
+            k_on, c_on = track.bridge_pad_stiffness_N_m, track.bridge_pad_damping_Ns_m
+        Kt.add_springs(bridge_sleepers, under, k_on)
+        Ct.add_springs(bridge_sleepers, under, c_on)
+        K, M, C = K + Kt.tocsr(), M + Mt.tocsr(), C + Ct.tocsr()
+        if layout.reduced_track:
+            fixed[rail.dof_w[[0, -1]]] = True
+        ballast_dofs = ballast
+        dof_x = np.empty(n)
+        dof_x[rail.dof_w] = dof_x[rail.dof_theta] = x_rail
+        dof_x[sleeper_dofs] = np.arange(n_sl) * s
+        dof_x[ballast] = np.arange(n_sl)[np.concatenate([np.arange(n_app),
+                                                          np.arange(n_app + n_on, n_sl)])] * s
+    else:
+        ballast_dofs = np.zeros(0, int)
+        dof_x = np.empty(n)
+    dof_x[bridge.dof_w] = dof_x[bridge.dof_theta] = x_bridge
+
+    return Infrastructure(
+        layout=layout,
+        mass=constrain(M, fixed),
+        damping=constrain(C, fixed),
+        stiffness=constrain(K, fixed),
+        fixed=fixed,
+        dof_x_m=dof_x,
+        running=rail if has_track else bridge,
+        bridge=bridge,
+        rail=rail,
+        sleeper_dofs=sleeper_dofs,
+        ballast_dofs=ballast_dofs,
+        supports=supports,
+        bridge_frequencies_hz=f_bridge,
+        bridge_rayleigh=(alpha_b, beta_b),
+        rail_rayleigh=rail_rayleigh,
+    )

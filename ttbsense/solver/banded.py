@@ -1,0 +1,135 @@
+"""Banded Cholesky factor of a constant SPD matrix, in an ordering that keeps the band narrow.
+
+The infrastructure's effective Newmark matrix is constant; it is factorised once here and solved
+by the compiled kernel (`band_solve`) in O(n·kd) per right-hand side. Nodes sorted by position
+along the track give kd = 6 for the standard track; reverse Cuthill–McKee is the fallback.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+import scipy.linalg
+import scipy.sparse as sp
+from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+UNROLLED = 8  # bandwidths up to this use the register-rotating solve
+
+
+@dataclass(frozen=True, eq=False)
+class BandedCholesky:
+    """A = P·L·Lᵀ·Pᵀ with L banded; ``perm[k]`` is the original index of permuted DOF k.
+
+    ``rows[j + K, k] = L[j, j−k]`` and ``cols[j + K, k] = L[j+k, j]`` for k = 1…K (zero padded),
+    with K = max(kd, UNROLLED).
+    """
+
+    perm: np.ndarray
+    inverse_perm: np.ndarray
+    bandwidth: int
+    rows: np.ndarray
+    cols: np.ndarray
+    inv_diag: np.ndarray
+    lapack_band: np.ndarray   # LAPACK lower band storage, for multi-RHS solves
+
+    def solve_permuted(self, b: np.ndarray) -> np.ndarray:
+        """Solve with right-hand sides already in permuted order, (n,) or (n, k)."""
+        x, info = scipy.linalg.lapack.dpbtrs(self.lapack_band, b, lower=1)
+        if info != 0:
+            raise RuntimeError(f"dpbtrs failed with info={info}")
+        return x
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        """Solve A x = b in the original ordering."""
+        return self.solve_permuted(b[self.perm])[self.inverse_perm]
+
+
+def bandwidth(A: sp.spmatrix, perm: np.ndarray) -> int:
+    Ap = sp.coo_matrix(A)
+    inv = np.empty_like(perm)
+    inv[perm] = np.arange(len(perm))
+    return int(np.abs(inv[Ap.row] - inv[Ap.col]).max()) if Ap.nnz else 0
+
+
+def narrow_ordering(A: sp.spmatrix, position: np.ndarray | None = None) -> np.ndarray:
+    """The narrower of: DOFs sorted by position along the track, and reverse Cuthill–McKee."""
+    candidates = [reverse_cuthill_mckee(sp.csr_matrix(A), symmetric_mode=True).astype(np.int64)]
+    if position is not None:
+        candidates.append(np.lexsort((np.arange(len(position)), position)).astype(np.int64))
+    return min(candidates, key=lambda p: bandwidth(A, p))
+
+
+def factorize(A: sp.spmatrix, perm: np.ndarray | None = None) -> BandedCholesky:
+    """Banded Cholesky of the SPD sparse matrix A in ordering ``perm`` (RCM if None)."""
+    A = sp.csr_matrix(A)
+    if perm is None:
+        perm = narrow_ordering(A)
+    n = A.shape[0]
+    Ap = A[perm][:, perm].tocoo()
+    low = Ap.row >= Ap.col
+    kd = int((Ap.row - Ap.col)[low].max())
+    ab = np.zeros((kd + 1, n))
+    ab[(Ap.row - Ap.col)[low], Ap.col[low]] = Ap.data[low]
+    c, info = scipy.linalg.lapack.dpbtrf(ab, lower=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(
+            f"matrix is not positive definite (leading minor {info}); the structure may be "
+            "a mechanism (check the supports)")
+    K = max(kd, UNROLLED)
+    rows = np.zeros((n + K, K + 1))
+    cols = np.zeros((n + K, K + 1))
+    j = np.arange(n)
+    for k in range(1, kd + 1):
+        rows[j[k:] + K, k] = c[k, : n - k]     # L[j, j-k] = c[k, j-k]
+        cols[j[: n - k] + K, k] = c[k, : n - k]  # L[j+k, j] = c[k, j]
+    inverse = np.empty_like(perm)
+    inverse[perm] = np.arange(n)
+    return BandedCholesky(perm, inverse, kd, rows, cols, 1.0 / c[0], c)
+
+
+@numba.njit(cache=True, fastmath=True)
+def _solve_unrolled(rows, cols, inv_diag, b, work):
+    # Forward L y = b then backward Lᵀ x = y, keeping the last 8 unknowns in registers.
+    n = b.shape[0]
+    K = rows.shape[1] - 1
+    y1 = y2 = y3 = y4 = y5 = y6 = y7 = y8 = 0.0
+    for j in range(n):
+        r = rows[j + K]
+        t = (r[8] * y8 + r[7] * y7) + (r[6] * y6 + r[5] * y5) + (r[4] * y4 + r[3] * y3) + r[2] * y2
+        yj = (b[j] - t - r[1] * y1) * inv_diag[j]
+        y8, y7, y6, y5, y4, y3, y2, y1 = y7, y6, y5, y4, y3, y2, y1, yj
+        work[j] = yj
+    y1 = y2 = y3 = y4 = y5 = y6 = y7 = y8 = 0.0
+    for j in range(n - 1, -1, -1):
+        c = cols[j + K]
+        t = (c[8] * y8 + c[7] * y7) + (c[6] * y6 + c[5] * y5) + (c[4] * y4 + c[3] * y3) + c[2] * y2
+        yj = (work[j] - t - c[1] * y1) * inv_diag[j]
+        y8, y7, y6, y5, y4, y3, y2, y1 = y7, y6, y5, y4, y3, y2, y1, yj
+        b[j] = yj
+
+
+@numba.njit(cache=True, fastmath=True)
+def _solve_generic(rows, cols, inv_diag, b, work):
+    n = b.shape[0]
+    K = rows.shape[1] - 1
+    for j in range(n):
+        s = b[j]
+        for k in range(1, min(K, j) + 1):
+            s -= rows[j + K, k] * work[j - k]
+        work[j] = s * inv_diag[j]
+    for j in range(n - 1, -1, -1):
+        s = work[j]
+        for k in range(1, min(K, n - 1 - j) + 1):
+            s -= cols[j + K, k] * b[j + k]
+        b[j] = s * inv_diag[j]
+
+
+@numba.njit(cache=True)
+def band_solve(rows, cols, inv_diag, b, work):
+    """Solve L·Lᵀ x = b in place (permuted ordering); ``work`` is scratch of length n."""
+    if rows.shape[1] - 1 == 8:
+        _solve_unrolled(rows, cols, inv_diag, b, work)
+    else:
+        _solve_generic(rows, cols, inv_diag, b, work)

@@ -1,0 +1,271 @@
+"""Set up and run one crossing: wheel kinematics, initial state, factorisation, time stepping.
+
+The infrastructure matrices are constant, so the effective Newmark matrix is factorised once
+(banded Cholesky); the moving wheel–rail coupling enters as a small Schur system per step whose
+matrices depend only on the prescribed wheel positions (see `kernels`).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ..irregularity import Profile
+from ..model import Infrastructure
+from ..vehicle import GRAVITY_M_S2, VehicleModel, rigid_ground_state, static_wheel_loads_N
+from .banded import factorize, narrow_ordering
+from .kernels import compliance_rows, full_band, integrate, schur_matrices
+from .newmark import newmark_constants, scheme, time_grid
+
+log = logging.getLogger(__name__)
+
+Z_CORRECTION_MAX_BYTES = 64 * 2**20   # keep A₀⁻¹ columns in memory below this size
+Z_CORRECTION_MAX_WHEELS = 12          # beyond this a second solve is cheaper than the columns
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """How a crossing is integrated."""
+
+    interaction: bool = True            # False: moving constant forces (TTB-2D VBI = 0)
+    max_frequency_hz: float = 500.0     # Δt ≈ 1/(2 f_max)
+    dt_s: float | None = None
+    newmark: str = "average_acceleration"
+    ttb2d_compat: bool = False          # replicate TTB-2D's irregularity and start-up conventions
+
+
+@dataclass(frozen=True, eq=False)
+class Train:
+    """Vehicles in running order, their axle positions and the constant speed."""
+
+    vehicles: tuple[VehicleModel, ...]
+    axle_offsets_m: np.ndarray          # (n_vehicles, 4) distance behind the train's leading axle
+    speed_m_s: float
+
+    @property
+    def n_wheels(self) -> int:
+        return 4 * len(self.vehicles)
+
+
+@dataclass(frozen=True, eq=False)
+class Wheels:
+    """Prescribed kinematics of every wheel (vehicle order, then front to rear) at every step."""
+
+    x_m: np.ndarray          # (nt, nw) track position
+    on_beam: np.ndarray      # (nt, nw) bool: on the running beam (else on rigid ground)
+    dofs: np.ndarray         # (nt, nw, 4) running-beam DOFs of the element under the wheel
+    N: np.ndarray            # (nt, nw, 4) shape functions, zero off the beam and at fixed DOFs
+    dN: np.ndarray           # (nt, nw, 4) ∂N/∂x
+    d2N: np.ndarray          # (nt, nw, 4) ∂²N/∂x²
+    r_m: np.ndarray          # (nt, nw) irregularity under the wheel
+    r_dot_m_s: np.ndarray
+    r_ddot_m_s2: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class RawResponse:
+    """Time histories straight from the integrator (SI, up positive, TTB-2D force sign)."""
+
+    t_s: np.ndarray
+    x_front_m: np.ndarray
+    wheels: Wheels
+    record_dofs: np.ndarray              # infrastructure DOFs recorded (natural numbering)
+    u: np.ndarray                        # (nt, n_rec)
+    v: np.ndarray
+    a: np.ndarray
+    q: np.ndarray                        # (nt, n_veh, 6)
+    qd: np.ndarray
+    qdd: np.ndarray
+    wheel_disp_m: np.ndarray             # (nt, nw) z = N·u + r
+    wheel_vel_m_s: np.ndarray
+    wheel_accel_m_s2: np.ndarray         # z̈ including the convective terms and r̈
+    contact_force_N: np.ndarray          # (nt, nw) wheel on rail, negative = compression
+    static_wheel_load_N: np.ndarray      # (nw,) negative = compression
+    dt_s: float
+    n_dofs: int
+    bandwidth: int
+    timings_s: dict = field(default_factory=dict)
+
+
+def wheel_kinematics(infra: Infrastructure, train: Train, t_s: np.ndarray, profile: Profile,
+                     compat: bool) -> tuple[np.ndarray, Wheels]:
+    """Wheel positions, shape functions under each wheel and the irregularity it rolls over."""
+    lay = infra.layout
+    v = train.speed_m_s
+    x_front = lay.train_start_m + v * t_s
+    x_front[-1] = lay.train_end_m
+    x = x_front[:, None] - train.axle_offsets_m.reshape(1, -1)
+    beam = infra.running
+    dofs, N = beam.probe(x, 0)
+    _, dN = beam.probe(x, 1)
+    _, d2N = beam.probe(x, 2)
+    free = ~infra.fixed[dofs]
+    N, dN, d2N = N * free, dN * free, d2N * free
+    _, _, on_beam = beam.locate(x)
+    r = profile.evaluate(x)
+    if compat:
+        # TTB-2D: backward differences in time, then each wheel's profile shifted to start at 0.
+        dt = t_s[1] - t_s[0]
+        rd = np.vstack([r[1:2] - r[:1], np.diff(r, axis=0)]) / dt
+        rdd = np.vstack([rd[1:2] - rd[:1], np.diff(rd, axis=0)]) / dt
+        r = (r - r[:1]) * on_beam
+        rd, rdd = rd * on_beam, rdd * on_beam
+    else:
+        rd = v * profile.evaluate(x, 1)
+        rdd = v * v * profile.evaluate(x, 2)
+    return x_front, Wheels(x, on_beam, dofs, N, dN, d2N, r, rd, rdd)
+
+
+def _coupling_vectors(wheels: Wheels, train: Train, nm: np.ndarray):
+    """W_i and E_i (nt, nw, 4) and κ_i of the Schur system (kernels module docstring)."""
+    a0, a1 = nm[0], nm[1]
+    v = train.speed_m_s
+    m = np.concatenate([veh.wheelset_mass_kg for veh in train.vehicles])
+    kp = np.concatenate([veh.primary_stiffness_N_m for veh in train.vehicles])
+    cp = np.concatenate([veh.primary_damping_Ns_m for veh in train.vehicles])
+    kappa = kp + a1 * cp
+    W = ((kappa + a0 * m)[:, None] * wheels.N + ((cp + 2 * a1 * m) * v)[:, None] * wheels.dN
+         + (m * v * v)[:, None] * wheels.d2N)
+    E = kappa[:, None] * wheels.N + (cp * v)[:, None] * wheels.dN
+    return W, E, kappa, m, kp, cp
+
+
+def _static_state(infra: Infrastructure, train: Train, wheels: Wheels, settings: SolverSettings,
+                  loads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Initial displacements (u, q): static equilibrium under gravity at the first step.
+
+    Coupled: K_s = [K_v, −k_p b Nᵀ; −k_p N bᵀ, K + k_p N Nᵀ], loads f_v + k_p r b and
+    (m_w g − k_p r)·N (TTB-2D §8.6, without the convective terms). Moving forces: the track under
+    the static wheel loads (TTB-2D starts it undeformed; so does ttb2d_compat).
+    """
+    n = infra.n_dofs
+    nv = len(train.vehicles)
+    K0 = infra.stiffness + sp.diags(infra.fixed.astype(float))
+    q0 = np.array([rigid_ground_state(veh) for veh in train.vehicles])
+    d, N, r = wheels.dofs[0], wheels.N[0], wheels.r_m[0]
+    if not settings.interaction:
+        if settings.ttb2d_compat:
+            return np.zeros(n), q0
+        f = np.zeros(n)
+        np.add.at(f, d, N * loads[:, None])
+        return spla.spsolve(K0.tocsc(), f), q0
+    kp = np.concatenate([veh.primary_stiffness_N_m for veh in train.vehicles])
+    mw = np.concatenate([veh.wheelset_mass_kg for veh in train.vehicles])
+    B = np.concatenate([veh.wheel_map for veh in train.vehicles])        # (nw, 6)
+    veh_of = np.repeat(np.arange(nv), 4)
+    qcol = n + 6 * veh_of[:, None] + np.arange(6)[None, :]             # (nw, 6)
+    rows, cols, vals = [], [], []
+
+    def add(rr, cc, vv):
+        rows.append(rr.ravel()); cols.append(cc.ravel()); vals.append(vv.ravel())
+
+    add(np.repeat(d, 4, 1), np.tile(d, (1, 4)), kp[:, None, None] * N[:, :, None] * N[:, None, :])
+    add(np.repeat(d, 6, 1), np.tile(qcol, (1, 4)), -kp[:, None, None] * N[:, :, None] * B[:, None, :])
+    add(np.repeat(qcol, 4, 1), np.tile(d, (1, 6)), -kp[:, None, None] * B[:, :, None] * N[:, None, :])
+    Kv = sp.block_diag([veh.stiffness for veh in train.vehicles])
+    coupling = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                             shape=(n + 6 * nv, n + 6 * nv))
+    Ks = sp.block_diag([K0, Kv]) + coupling
+    f = np.zeros(n + 6 * nv)
+    np.add.at(f, d, N * (mw * GRAVITY_M_S2 - kp * r)[:, None])
+    fq = np.concatenate([veh.gravity_load_N for veh in train.vehicles]).reshape(nv, 6)
+    np.add.at(fq, veh_of, (kp * r)[:, None] * B)
+    f[n:] = fq.ravel()
+    sol = spla.spsolve(Ks.tocsc(), f)
+    return sol[:n], sol[n:].reshape(nv, 6)
+
+
+def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: SolverSettings,
+             record_dofs: np.ndarray) -> RawResponse:
+    """Integrate one crossing; record the given infrastructure DOFs (natural numbering)."""
+    clock = time.perf_counter
+    t_start = clock()
+    lay = infra.layout
+    t_s = time_grid(lay.travel_m, train.speed_m_s, settings.max_frequency_hz, settings.dt_s)
+    dt = t_s[1] - t_s[0]
+    gamma, beta = scheme(settings.newmark)
+    nm = newmark_constants(gamma, beta, dt)
+    x_front, wheels = wheel_kinematics(infra, train, t_s, profile, settings.ttb2d_compat)
+    nv = len(train.vehicles)
+    nw = train.n_wheels
+    loads = -np.concatenate([static_wheel_loads_N(veh) for veh in train.vehicles])
+    W, E, kappa, mw, kp, cp = _coupling_vectors(wheels, train, nm)
+    u0, q0 = _static_state(infra, train, wheels, settings, loads)
+    t_setup = clock()
+
+    # Constant effective matrix of the infrastructure, factorised once.
+    fixed = infra.fixed.astype(float)
+    A0 = infra.stiffness + nm[0] * infra.mass + nm[1] * infra.damping + sp.diags(fixed)
+    fac = factorize(A0, narrow_ordering(A0, infra.dof_x_m))
+    inv = fac.inverse_perm
+    K = fac.rows.shape[1] - 1
+    m_band = full_band(infra.mass, fac.perm, K)
+    c_band = full_band(infra.damping, fac.perm, K)
+    dofs_p = inv[wheels.dofs]
+    t_factor = clock()
+
+    # Schur matrices from A₀⁻¹ at the running-beam DOFs.
+    beam = infra.running
+    run_dofs = np.concatenate([beam.dof_w, beam.dof_theta])
+    run_local = np.full(infra.n_dofs, 0, np.int64)
+    run_local[run_dofs] = np.arange(len(run_dofs))
+    use_z = False
+    z_rows = np.zeros((1, 1))
+    z_index = np.zeros(infra.n_dofs, np.int64)
+    H = np.zeros((nw, nw))
+    veh_ainv = np.empty((nv, 6, 6))
+    for k, veh in enumerate(train.vehicles):
+        Av = veh.stiffness + nm[0] * veh.mass + nm[1] * veh.damping
+        veh_ainv[k] = np.linalg.inv(Av)
+        B = veh.wheel_map
+        H[4 * k:4 * k + 4, 4 * k:4 * k + 4] = B @ veh_ainv[k] @ B.T
+    if settings.interaction:
+        cols = inv[run_dofs]
+        zc = compliance_rows(fac.rows, fac.cols, fac.inv_diag, cols)
+        z_run = np.ascontiguousarray(zc[:, cols])
+        S = schur_matrices(z_run, run_local[wheels.dofs], wheels.N, W, E, kappa, H)
+        s_inv = np.linalg.inv(S)
+        use_z = nw <= Z_CORRECTION_MAX_WHEELS and zc.nbytes <= Z_CORRECTION_MAX_BYTES
+        if use_z:
+            z_rows = zc
+            z_index[cols] = np.arange(len(cols))
+        del zc
+    else:
+        s_inv = np.zeros((1, nw, nw))
+    t_schur = clock()
+
+    nt = len(t_s)
+    rec = np.asarray(record_dofs, np.int64)
+    out = {k: np.empty((nt, len(rec))) for k in ("u", "v", "a")}
+    outq = {k: np.empty((nt, nv, 6)) for k in ("q", "qd", "qdd")}
+    outw = {k: np.empty((nt, nw)) for k in ("z", "zd", "zdd", "F")}
+    u = u0[fac.perm].copy()
+    q = q0.copy()
+    integrate(fac.rows, fac.cols, fac.inv_diag, m_band, c_band, nm, train.speed_m_s, GRAVITY_M_S2,
+              dofs_p, wheels.N, wheels.dN, wheels.d2N, W, E,
+              wheels.r_m, wheels.r_dot_m_s, wheels.r_ddot_m_s2,
+              mw, kp, cp, np.repeat(np.arange(nv), 4), np.concatenate([v.wheel_map for v in train.vehicles]),
+              loads, np.array([v.mass for v in train.vehicles]),
+              np.array([v.damping for v in train.vehicles]), veh_ainv,
+              np.array([v.gravity_load_N for v in train.vehicles]),
+              settings.interaction, s_inv, z_rows, z_index, use_z,
+              u, q, inv[rec], out["u"], out["v"], out["a"], outq["q"], outq["qd"], outq["qdd"],
+              outw["z"], outw["zd"], outw["zdd"], outw["F"])
+    t_end = clock()
+    timings = {"setup": t_setup - t_start, "factorize": t_factor - t_setup,
+               "schur": t_schur - t_factor, "integrate": t_end - t_schur}
+    log.info("crossing: %d steps, %d DOFs, kd=%d, %s", nt, infra.n_dofs + 6 * nv, fac.bandwidth,
+             ", ".join(f"{k} {v * 1e3:.1f} ms" for k, v in timings.items()))
+    return RawResponse(
+        t_s=t_s, x_front_m=x_front, wheels=wheels, record_dofs=rec,
+        u=out["u"], v=out["v"], a=out["a"], q=outq["q"], qd=outq["qd"], qdd=outq["qdd"],
+        wheel_disp_m=outw["z"], wheel_vel_m_s=outw["zd"], wheel_accel_m_s2=outw["zdd"],
+        contact_force_N=outw["F"], static_wheel_load_N=loads, dt_s=dt,
+        n_dofs=infra.n_dofs + 6 * nv, bandwidth=fac.bandwidth, timings_s=timings,
+    )
+

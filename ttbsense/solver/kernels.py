@@ -1,0 +1,278 @@
+"""Compiled Newmark time stepping of the coupled train–track–bridge system.
+
+Unknowns: infrastructure DOFs u (permuted, banded ordering) and vehicle DOFs q (6 per vehicle).
+Per step the constant effective matrix A₀ = K + M/(βΔt²) + γC/(βΔt) of the infrastructure is
+solved once (or twice), and the moving wheel–rail coupling is a rank-nw correction:
+
+    A₀u + P·s = f_r,   s_i = W_iᵀu − κ_i b_iᵀq,   A_v q − Σ b_i E_iᵀu = f_q,
+
+where P has the columns N_i (rail shape functions under wheel i), W_i and E_i collect the
+wheel's mass, damper, spring and convective terms (N, N', N'') and κ_i = k_p + γc_p/(βΔt).
+Eliminating u and q gives S·s = rhs with S = I + WᵀZP − κ·H·EᵀZP, Z = A₀⁻¹, H = BᵀA_v⁻¹B;
+S depends only on the prescribed wheel positions, so its inverse is precomputed for every step.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from .banded import band_solve
+
+
+@numba.njit(cache=True)
+def schur_matrices(z_run, run_dofs, N0, W, E, kappa, H):
+    """S(t) = I + WᵀZP − diag(κ)·H·EᵀZP for every step; shapes (nt, nw, nw)."""
+    nt, nw, _ = N0.shape
+    S = np.zeros((nt, nw, nw))
+    Gw = np.zeros((nw, nw))
+    Ge = np.zeros((nw, nw))
+    for n in range(nt):
+        for j in range(nw):
+            for i in range(nw):
+                gw = 0.0
+                ge = 0.0
+                for a in range(4):
+                    za = 0.0
+                    for b in range(4):
+                        za += z_run[run_dofs[n, i, a], run_dofs[n, j, b]] * N0[n, j, b]
+                    gw += W[n, i, a] * za
+                    ge += E[n, i, a] * za
+                Gw[i, j] = gw
+                Ge[i, j] = ge
+        for i in range(nw):
+            for j in range(nw):
+                acc = Gw[i, j]
+                for k in range(nw):
+                    acc -= kappa[i] * H[i, k] * Ge[k, j]
+                S[n, i, j] = acc + (1.0 if i == j else 0.0)
+    return S
+
+
+@numba.njit(cache=True)
+def compliance_rows(rows, cols, inv_diag, dofs):
+    """Columns of A₀⁻¹ at the given permuted DOFs, returned as rows (len(dofs), n)."""
+    n = inv_diag.shape[0]
+    out = np.zeros((dofs.shape[0], n))
+    work = np.zeros(n)
+    for k in range(dofs.shape[0]):
+        b = out[k]
+        b[dofs[k]] = 1.0
+        band_solve(rows, cols, inv_diag, b, work)
+    return out
+
+
+@numba.njit(cache=True)
+def _dot4(w, x, d):
+    return w[0] * x[d[0]] + w[1] * x[d[1]] + w[2] * x[d[2]] + w[3] * x[d[3]]
+
+
+@numba.njit(cache=True, fastmath=True)
+def _band_matvec(m_band, c_band, x_pad, y_pad, out):
+    """out = M·x + C·y with full-band storage m_band[i, K + k] = M[i, i + k], padded vectors."""
+    n, w = m_band.shape
+    for i in range(n):
+        acc = 0.0
+        for k in range(w):
+            acc += m_band[i, k] * x_pad[i + k] + c_band[i, k] * y_pad[i + k]
+        out[i] = acc
+
+
+def full_band(A, perm, K: int) -> np.ndarray:
+    """(n, 2K+1) full-band storage of A in the permuted ordering: band[i, K + k] = A[i, i+k]."""
+    import scipy.sparse as sp
+
+    P = sp.csr_matrix(A)[perm][:, perm].tocoo()
+    off = P.col - P.row
+    if P.nnz and np.abs(off).max() > K:
+        raise ValueError(f"matrix bandwidth {np.abs(off).max()} exceeds {K}")
+    band = np.zeros((A.shape[0], 2 * K + 1))
+    np.add.at(band, (P.row, off + K), P.data)
+    return band
+
+
+@numba.njit(cache=True)
+def _record(n, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
+            dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp, wheel_vehicle,
+            wheel_map, coupled, static_load, out_z, out_zd, out_zdd, out_force):
+    for k in range(rec_dofs.shape[0]):
+        out_u[n, k] = u[rec_dofs[k]]
+        out_v[n, k] = v[rec_dofs[k]]
+        out_a[n, k] = a[rec_dofs[k]]
+    out_q[n] = q
+    out_qd[n] = qd
+    out_qdd[n] = qdd
+    for i in range(dofs.shape[1]):
+        d = dofs[n, i]
+        w0 = N0[n, i]
+        w1 = N1[n, i]
+        w2 = N2[n, i]
+        z = _dot4(w0, u, d) + r[n, i]
+        zd = _dot4(w0, v, d) + speed * _dot4(w1, u, d) + rd[n, i]
+        zdd = (_dot4(w0, a, d) + 2.0 * speed * _dot4(w1, v, d)
+               + speed * speed * _dot4(w2, u, d) + rdd[n, i])
+        out_z[n, i] = z
+        out_zd[n, i] = zd
+        out_zdd[n, i] = zdd
+        if coupled:
+            k = wheel_vehicle[i]
+            top = 0.0
+            topd = 0.0
+            for c in range(6):
+                top += wheel_map[i, c] * q[k, c]
+                topd += wheel_map[i, c] * qd[k, c]
+            out_force[n, i] = (kp[i] * (top - z) + cp[i] * (topd - zd)
+                               + wheel_mass[i] * (gravity - zdd))
+        else:
+            out_force[n, i] = static_load[i]
+
+
+@numba.njit(cache=True)
+def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
+              dofs, N0, N1, N2, W, E, r, rd, rdd,
+              wheel_mass, kp, cp, wheel_vehicle, wheel_map, static_load,
+              veh_mass, veh_damp, veh_ainv, veh_gravity,
+              coupled, s_inv, z_rows, z_index, use_z,
+              u, q, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
+              out_z, out_zd, out_zdd, out_force):
+    """Run all steps from the initial state (u, q; zero velocity and acceleration)."""
+    a0, a1, a2, a3, a4, a5 = nm[0], nm[1], nm[2], nm[3], nm[4], nm[5]
+    nt, nw, _ = dofs.shape
+    n = u.shape[0]
+    nv = q.shape[0]
+    v = np.zeros(n)
+    a = np.zeros(n)
+    qd = np.zeros((nv, 6))
+    qdd = np.zeros((nv, 6))
+    K = (m_band.shape[1] - 1) // 2
+    Ah_pad = np.zeros(n + 2 * K)
+    Bh_pad = np.zeros(n + 2 * K)
+    Ah = Ah_pad[K:K + n]
+    Bh = Bh_pad[K:K + n]
+    rhs = np.zeros(n)
+    y = np.zeros(n)
+    work = np.zeros(n)
+    Aq = np.zeros((nv, 6))
+    Bq = np.zeros((nv, 6))
+    fq = np.zeros((nv, 6))
+    zq = np.zeros((nv, 6))
+    tq = np.zeros((nv, 6))
+    ew = np.zeros(nw)
+    ee = np.zeros(nw)
+    rs = np.zeros(nw)
+    s = np.zeros(nw)
+    _record(0, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
+            dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp, wheel_vehicle,
+            wheel_map, coupled, static_load, out_z, out_zd, out_zdd, out_force)
+    for step in range(1, nt):
+        for i in range(n):
+            Ah[i] = a0 * u[i] + a2 * v[i] + a3 * a[i]
+            Bh[i] = a1 * u[i] - a4 * v[i] - a5 * a[i]
+        _band_matvec(m_band, c_band, Ah_pad, Bh_pad, rhs)
+        for k in range(nv):
+            for c in range(6):
+                Aq[k, c] = a0 * q[k, c] + a2 * qd[k, c] + a3 * qdd[k, c]
+                Bq[k, c] = a1 * q[k, c] - a4 * qd[k, c] - a5 * qdd[k, c]
+            for c in range(6):
+                acc = veh_gravity[k, c]
+                for e in range(6):
+                    acc += veh_mass[k, c, e] * Aq[k, e] + veh_damp[k, c, e] * Bq[k, e]
+                fq[k, c] = acc
+        for i in range(nw):
+            d = dofs[step, i]
+            w0 = N0[step, i]
+            if coupled:
+                k = wheel_vehicle[i]
+                NA = _dot4(w0, Ah, d)
+                NB = _dot4(w0, Bh, d)
+                NpB = _dot4(N1[step, i], Bh, d)
+                bB = 0.0
+                for c in range(6):
+                    bB += wheel_map[i, c] * Bq[k, c]
+                m = wheel_mass[i]
+                irr = kp[i] * r[step, i] + cp[i] * rd[step, i]
+                g = (m * NA + cp[i] * NB + 2.0 * m * speed * NpB - cp[i] * bB
+                     + m * (gravity - rdd[step, i]) - irr)
+                for c in range(6):
+                    fq[k, c] += wheel_map[i, c] * (irr - cp[i] * NB)
+            else:
+                g = static_load[i]
+            for b in range(4):
+                rhs[d[b]] += w0[b] * g
+        for i in range(n):
+            y[i] = rhs[i]
+        band_solve(rows, cols, inv_diag, y, work)
+        if coupled:
+            for k in range(nv):
+                for c in range(6):
+                    acc = 0.0
+                    for e in range(6):
+                        acc += veh_ainv[k, c, e] * fq[k, e]
+                    zq[k, c] = acc
+                    tq[k, c] = 0.0
+            for i in range(nw):
+                d = dofs[step, i]
+                ew[i] = _dot4(W[step, i], y, d)
+                ee[i] = _dot4(E[step, i], y, d)
+                k = wheel_vehicle[i]
+                for c in range(6):
+                    tq[k, c] += wheel_map[i, c] * ee[i]
+            for i in range(nw):
+                k = wheel_vehicle[i]
+                hq = 0.0
+                he = 0.0
+                for c in range(6):
+                    acc = 0.0
+                    for e in range(6):
+                        acc += veh_ainv[k, c, e] * tq[k, e]
+                    he += wheel_map[i, c] * acc
+                    hq += wheel_map[i, c] * zq[k, c]
+                kap = kp[i] + a1 * cp[i]
+                rs[i] = ew[i] - kap * (hq + he)
+            for i in range(nw):
+                acc = 0.0
+                for j in range(nw):
+                    acc += s_inv[step, i, j] * rs[j]
+                s[i] = acc
+            if use_z:
+                for i in range(nw):
+                    d = dofs[step, i]
+                    for b in range(4):
+                        coef = N0[step, i, b] * s[i]
+                        if coef != 0.0:
+                            row = z_rows[z_index[d[b]]]
+                            for j in range(n):
+                                y[j] -= coef * row[j]
+            else:
+                for i in range(nw):
+                    d = dofs[step, i]
+                    for b in range(4):
+                        rhs[d[b]] -= N0[step, i, b] * s[i]
+                for i in range(n):
+                    y[i] = rhs[i]
+                band_solve(rows, cols, inv_diag, y, work)
+            for k in range(nv):
+                for c in range(6):
+                    tq[k, c] = fq[k, c]
+            for i in range(nw):
+                eu = _dot4(E[step, i], y, dofs[step, i])
+                k = wheel_vehicle[i]
+                for c in range(6):
+                    tq[k, c] += wheel_map[i, c] * eu
+            fq[:, :] = tq
+        for k in range(nv):
+            for c in range(6):
+                acc = 0.0
+                for e in range(6):
+                    acc += veh_ainv[k, c, e] * fq[k, e]
+                q[k, c] = acc
+                qd[k, c] = a1 * acc - Bq[k, c]
+                qdd[k, c] = a0 * acc - Aq[k, c]
+        for i in range(n):
+            u[i] = y[i]
+            v[i] = a1 * y[i] - Bh[i]
+            a[i] = a0 * y[i] - Ah[i]
+        _record(step, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
+                out_qdd, dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp,
+                wheel_vehicle, wheel_map, coupled, static_load, out_z, out_zd, out_zdd,
+                out_force)

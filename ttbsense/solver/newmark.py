@@ -1,0 +1,59 @@
+"""Newmark-β constants and the time grid of a crossing."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import ScenarioError
+
+SCHEMES = {
+    "average_acceleration": (0.5, 0.25),   # γ, β: unconditionally stable, no numerical damping
+    "damped": (0.6, 0.3025),               # TTB-2D's NewMark_damp = 1: damps high frequencies
+}
+
+
+def scheme(name: str) -> tuple[float, float]:
+    """(γ, β) of a named Newmark scheme."""
+    from ..errors import unknown_name
+
+    if name not in SCHEMES:
+        raise unknown_name("solver.newmark", name, SCHEMES)
+    return SCHEMES[name]
+
+
+def newmark_constants(gamma: float, beta: float, dt_s: float) -> np.ndarray:
+    """[a0…a5] with Â = a0·u + a2·v + a3·a and B̂ = a1·u − a4·v − a5·a (total-displacement form).
+
+    a0 = 1/(βΔt²), a1 = γ/(βΔt), a2 = 1/(βΔt), a3 = 1/(2β) − 1, a4 = 1 − γ/β,
+    a5 = (1 − γ/(2β))·Δt; then u₊ = K_eff⁻¹(F + M·Â + C·B̂), v₊ = a1·u₊ − B̂, a₊ = a0·u₊ − Â.
+    """
+    return np.array([
+        1 / (beta * dt_s**2), gamma / (beta * dt_s), 1 / (beta * dt_s), 1 / (2 * beta) - 1,
+        1 - gamma / beta, (1 - gamma / (2 * beta)) * dt_s,
+    ])
+
+
+def time_grid(travel_m: float, speed_m_s: float, max_frequency_hz: float,
+              dt_s: float | None = None) -> np.ndarray:
+    """Times of the crossing: n = ceil(2·f_max·T) + 1 equal steps over T = travel/speed.
+
+    With ``dt_s`` given, it must resolve f_max (Δt ≤ 1/(2·f_max)); the step is then T/ceil(T/Δt).
+    """
+    if not (speed_m_s > 0 and math.isfinite(speed_m_s)):
+        raise ScenarioError(f"train.speed: got {speed_m_s} m/s; allowed: > 0")
+    if not max_frequency_hz > 0:
+        raise ScenarioError(f"solver.max_frequency_hz: got {max_frequency_hz}; allowed: > 0")
+    duration = travel_m / speed_m_s
+    if dt_s is None:
+        steps = math.ceil(2 * max_frequency_hz * duration - 1e-9)
+    else:
+        limit = 1 / (2 * max_frequency_hz)
+        if not (0 < dt_s <= limit * (1 + 1e-9)):
+            raise ScenarioError(
+                f"solver.dt_s: got {dt_s} s; allowed: 0 < dt_s <= {limit:.6g} s, the Nyquist step "
+                f"of solver.max_frequency_hz = {max_frequency_hz} Hz (raise dt_s only with a lower "
+                "max_frequency_hz)")
+        steps = math.ceil(duration / dt_s - 1e-9)
+    return np.linspace(0.0, duration, max(steps, 1) + 1)
