@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
 from .catalog.bridges import BridgeSpec
 from .catalog.tracks import TrackSpec
@@ -86,12 +87,7 @@ def _beam_matrices(beam: Beam, n: int) -> tuple[sp.csr_matrix, sp.csr_matrix]:
 def _place_supports(bridge: BridgeSpec, beam: Beam, x0: float) -> tuple[SupportNode, ...]:
     local = beam.node_x_m - x0
     out = []
-    for i, s in enumerate(bridge.supports):
-        if not (-1e-9 <= s.x_m <= local[-1] + 1e-6):
-            raise ScenarioError(
-                f"bridge.supports[{i}].x_m: got {s.x_m}; allowed: 0 … {local[-1]:.4g} m "
-                "(the bridge length used by the model)"
-            )
+    for i, s in enumerate(bridge.supports):  # positions were validated by BridgeSpec
         node = int(np.argmin(np.abs(local - s.x_m)))
         if abs(local[node] - s.x_m) > 1e-6:
             log.info("support %d moved from x = %.4f m to the nearest node at %.4f m",
@@ -115,14 +111,24 @@ def _support_terms(supports, beam: Beam, n: int) -> tuple[np.ndarray, Triplets]:
     return fixed, springs
 
 
-def beam_frequencies_hz(K: sp.spmatrix, M: sp.spmatrix, fixed: np.ndarray, count: int = 20) -> np.ndarray:
-    """Lowest natural frequencies of (K, M) with the fixed DOFs removed (no spurious modes)."""
+def beam_frequencies_hz(K: sp.spmatrix, M: sp.spmatrix, fixed: np.ndarray, count: int = 10) -> np.ndarray:
+    """Lowest natural frequencies of (K, M) with the fixed DOFs removed (no spurious modes).
+
+    Shift-invert Lanczos near 0 for all but tiny models (it resolves the low modes better than a
+    dense solve of the whole spectrum).
+    """
     free = ~fixed
-    Kf = K[free][:, free].toarray()
-    Mf = M[free][:, free].toarray()
+    Kf = K[free][:, free].tocsc()
+    Mf = M[free][:, free].tocsc()
     n = Kf.shape[0]
-    lam = scipy.linalg.eigh(Kf, Mf, eigvals_only=True, subset_by_index=[0, min(count, n) - 1])
-    return np.sqrt(np.clip(lam, 0, None)) / (2 * np.pi)
+    count = min(count, n)
+    if n > 4 * count + 20:
+        shift = -1e-3 * abs(Kf.diagonal()).max() / max(abs(Mf.diagonal()).max(), 1e-30)
+        shift = max(shift, -1.0)
+        lam = spla.eigsh(Kf, k=count, M=Mf, sigma=shift, return_eigenvectors=False)
+    else:
+        lam = scipy.linalg.eigh(Kf.toarray(), Mf.toarray(), eigvals_only=True)[:count]
+    return np.sqrt(np.clip(np.sort(lam), 0, None)) / (2 * np.pi)
 
 
 def build_infrastructure(layout: Layout, bridge: BridgeSpec, track: TrackSpec | None) -> Infrastructure:

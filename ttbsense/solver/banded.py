@@ -133,3 +133,33 @@ def band_solve(rows, cols, inv_diag, b, work):
         _solve_unrolled(rows, cols, inv_diag, b, work)
     else:
         _solve_generic(rows, cols, inv_diag, b, work)
+
+
+
+@numba.njit(cache=True, fastmath=True)
+def band_solve_multi(rows, cols, inv_diag, B):
+    """Solve L·Lᵀ X = B in place for B of shape (n, m); the m right-hand sides run side by side."""
+    n, m = B.shape
+    K = rows.shape[1] - 1
+    for j in range(n):
+        r = rows[j + K]
+        bj = B[j]
+        for k in range(1, min(K, j) + 1):
+            rk = r[k]
+            bk = B[j - k]
+            for c in range(m):
+                bj[c] -= rk * bk[c]
+        d = inv_diag[j]
+        for c in range(m):
+            bj[c] *= d
+    for j in range(n - 1, -1, -1):
+        cl = cols[j + K]
+        bj = B[j]
+        for k in range(1, min(K, n - 1 - j) + 1):
+            ck = cl[k]
+            bk = B[j + k]
+            for c in range(m):
+                bj[c] -= ck * bk[c]
+        d = inv_diag[j]
+        for c in range(m):
+            bj[c] *= d

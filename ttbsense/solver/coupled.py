@@ -75,7 +75,7 @@ class RawResponse:
     x_front_m: np.ndarray
     wheels: Wheels
     record_dofs: np.ndarray              # infrastructure DOFs recorded (natural numbering)
-    u: np.ndarray                        # (nt, n_rec)
+    u: np.ndarray                        # (n_rec, nt)
     v: np.ndarray
     a: np.ndarray
     q: np.ndarray                        # (nt, n_veh, 6)
@@ -203,9 +203,8 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
     A0 = infra.stiffness + nm[0] * infra.mass + nm[1] * infra.damping + sp.diags(fixed)
     fac = factorize(A0, narrow_ordering(A0, infra.dof_x_m))
     inv = fac.inverse_perm
-    K = fac.rows.shape[1] - 1
-    m_band = full_band(infra.mass, fac.perm, K)
-    c_band = full_band(infra.damping, fac.perm, K)
+    m_band = full_band(infra.mass, fac.perm, fac.bandwidth)
+    c_band = full_band(infra.damping, fac.perm, fac.bandwidth)
     dofs_p = inv[wheels.dofs]
     t_factor = clock()
 
@@ -263,7 +262,7 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
              ", ".join(f"{k} {v * 1e3:.1f} ms" for k, v in timings.items()))
     return RawResponse(
         t_s=t_s, x_front_m=x_front, wheels=wheels, record_dofs=rec,
-        u=out["u"], v=out["v"], a=out["a"], q=outq["q"], qd=outq["qd"], qdd=outq["qdd"],
+        u=out["u"].T.copy(), v=out["v"].T.copy(), a=out["a"].T.copy(), q=outq["q"], qd=outq["qd"], qdd=outq["qdd"],
         wheel_disp_m=outw["z"], wheel_vel_m_s=outw["zd"], wheel_accel_m_s2=outw["zdd"],
         contact_force_N=outw["F"], static_wheel_load_N=loads, dt_s=dt,
         n_dofs=infra.n_dofs + 6 * nv, bandwidth=fac.bandwidth, timings_s=timings,

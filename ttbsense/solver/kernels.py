@@ -17,7 +17,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .banded import band_solve
+from .banded import band_solve, band_solve_multi
 
 
 @numba.njit(cache=True)
@@ -49,16 +49,16 @@ def schur_matrices(z_run, run_dofs, N0, W, E, kappa, H):
     return S
 
 
-@numba.njit(cache=True)
-def compliance_rows(rows, cols, inv_diag, dofs):
-    """Columns of A₀⁻¹ at the given permuted DOFs, returned as rows (len(dofs), n)."""
+def compliance_rows(rows, cols, inv_diag, dofs, chunk: int = 64) -> np.ndarray:
+    """Columns of A⁻¹ at the given permuted DOFs, returned as rows (len(dofs), n)."""
     n = inv_diag.shape[0]
-    out = np.zeros((dofs.shape[0], n))
-    work = np.zeros(n)
-    for k in range(dofs.shape[0]):
-        b = out[k]
-        b[dofs[k]] = 1.0
-        band_solve(rows, cols, inv_diag, b, work)
+    out = np.empty((len(dofs), n))
+    for start in range(0, len(dofs), chunk):
+        idx = dofs[start:start + chunk]
+        B = np.zeros((n, len(idx)))
+        B[idx, np.arange(len(idx))] = 1.0
+        band_solve_multi(rows, cols, inv_diag, B)
+        out[start:start + len(idx)] = B.T
     return out
 
 
@@ -164,10 +164,10 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
     _record(0, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
             dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp, wheel_vehicle,
             wheel_map, coupled, static_load, out_z, out_zd, out_zdd, out_force)
+    for i in range(n):
+        Ah[i] = a0 * u[i] + a2 * v[i] + a3 * a[i]
+        Bh[i] = a1 * u[i] - a4 * v[i] - a5 * a[i]
     for step in range(1, nt):
-        for i in range(n):
-            Ah[i] = a0 * u[i] + a2 * v[i] + a3 * a[i]
-            Bh[i] = a1 * u[i] - a4 * v[i] - a5 * a[i]
         _band_matvec(m_band, c_band, Ah_pad, Bh_pad, rhs)
         for k in range(nv):
             for c in range(6):
@@ -237,12 +237,16 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
             if use_z:
                 for i in range(nw):
                     d = dofs[step, i]
-                    for b in range(4):
-                        coef = N0[step, i, b] * s[i]
-                        if coef != 0.0:
-                            row = z_rows[z_index[d[b]]]
-                            for j in range(n):
-                                y[j] -= coef * row[j]
+                    c0 = N0[step, i, 0] * s[i]
+                    c1 = N0[step, i, 1] * s[i]
+                    c2 = N0[step, i, 2] * s[i]
+                    c3 = N0[step, i, 3] * s[i]
+                    r0 = z_rows[z_index[d[0]]]
+                    r1 = z_rows[z_index[d[1]]]
+                    r2 = z_rows[z_index[d[2]]]
+                    r3 = z_rows[z_index[d[3]]]
+                    for j in range(n):
+                        y[j] -= c0 * r0[j] + c1 * r1[j] + c2 * r2[j] + c3 * r3[j]
             else:
                 for i in range(nw):
                     d = dofs[step, i]
@@ -269,9 +273,14 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
                 qd[k, c] = a1 * acc - Bq[k, c]
                 qdd[k, c] = a0 * acc - Aq[k, c]
         for i in range(n):
-            u[i] = y[i]
-            v[i] = a1 * y[i] - Bh[i]
-            a[i] = a0 * y[i] - Ah[i]
+            ui = y[i]
+            vi = a1 * ui - Bh[i]
+            ai = a0 * ui - Ah[i]
+            u[i] = ui
+            v[i] = vi
+            a[i] = ai
+            Ah[i] = a0 * ui + a2 * vi + a3 * ai   # predictors of the next step
+            Bh[i] = a1 * ui - a4 * vi - a5 * ai
         _record(step, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
                 out_qdd, dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp,
                 wheel_vehicle, wheel_map, coupled, static_load, out_z, out_zd, out_zdd,

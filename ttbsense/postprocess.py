@@ -1,0 +1,87 @@
+"""Bridge fields from nodal histories: bending moment, shear, quasi-static response, sections.
+
+Bending moment M = EI·w'' (sagging positive) and shear V = EI·w''' from each element's end
+values, averaged at interior nodes (TTB-2D BM/Shear_calc_mode = 1).
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+import scipy.sparse as sp
+
+from .fe.beam import Beam
+from .fe.elements import hermite
+from .model import Infrastructure
+from .solver.banded import factorize, narrow_ordering
+from .solver.kernels import compliance_rows
+
+
+@numba.njit(cache=True)
+def _moment_and_shear(a, EI, w, theta, moment, shear):
+    n_el, nt = a.shape[0], w.shape[1]
+    moment[:] = 0.0
+    shear[:] = 0.0
+    for e in range(n_el):
+        ka, kb, kc = 6 * EI[e] / a[e] ** 2, 2 * EI[e] / a[e], 12 * EI[e] / a[e] ** 3
+        wl = 1.0 if e == 0 else 0.5           # nodal averaging of the two element end values
+        wr = 1.0 if e == n_el - 1 else 0.5
+        for t in range(nt):
+            dw = w[e + 1, t] - w[e, t]
+            t1 = theta[e, t]
+            t2 = theta[e + 1, t]
+            moment[e, t] += wl * (ka * dw - kb * (2 * t1 + t2))
+            moment[e + 1, t] += wr * (-ka * dw + kb * (t1 + 2 * t2))
+            v = -kc * dw + ka * (t1 + t2)
+            shear[e, t] += wl * v
+            shear[e + 1, t] += wr * v
+
+
+def moment_and_shear(beam: Beam, w: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Nodal bending moment [N m] and shear [N] from nodal w, θ histories (n_nodes, nt).
+
+    With Δw = w₂ − w₁ per element of length a: end moments EI·(6Δw/a² − (4θ₁ + 2θ₂)/a) and
+    EI·(−6Δw/a² + (2θ₁ + 4θ₂)/a); shear EI·w''' = EI·(−12Δw/a³ + 6(θ₁ + θ₂)/a²); interior nodes
+    take the mean of their two elements.
+    """
+    moment = np.empty(w.shape)
+    shear = np.empty(w.shape)
+    _moment_and_shear(beam.element_length_m, beam.EI_Nm2, np.ascontiguousarray(w),
+                      np.ascontiguousarray(theta), moment, shear)
+    return moment, shear
+
+
+def quasi_static_bridge(infra: Infrastructure, dofs: np.ndarray, N: np.ndarray,
+                        loads_N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bridge w, θ (n_nodes, nt) of the track + bridge under the static axle loads at each step.
+
+    K·U_st(t) = Σ_i P_i·N_i(t) with the infrastructure stiffness only (TTB-2D §10.3), through
+    the influence rows K⁻¹[bridge DOFs, :] from one factorisation. ``loads_N`` negative = down.
+    """
+    K = infra.stiffness + sp.diags(infra.fixed.astype(float))
+    fac = factorize(K, narrow_ordering(K, infra.dof_x_m))
+    bridge_dofs = np.concatenate([infra.bridge.dof_w, infra.bridge.dof_theta])
+    rows = compliance_rows(fac.rows, fac.cols, fac.inv_diag, fac.inverse_perm[bridge_dofs])
+    influence = rows[:, fac.inverse_perm]                   # (n_bridge_dofs, n) natural order
+    nt = dofs.shape[0]
+    steps = np.broadcast_to(np.arange(nt)[:, None, None], dofs.shape)
+    load = sp.csr_matrix(((N * loads_N[None, :, None]).ravel(), (steps.ravel(), dofs.ravel())),
+                         shape=(nt, infra.n_dofs))
+    out = np.ascontiguousarray((load @ influence.T).T)     # (n_bridge_dofs, nt)
+    nb = infra.bridge.n_nodes
+    return out[:nb], out[nb:]
+
+
+def hermite_at(beam: Beam, x_m: float, w: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """FE (Hermite) interpolation at track position x of a nodal field given as w, θ (n_nodes, nt)."""
+    elem, xi, _ = beam.locate(np.array([x_m]))
+    e = int(elem[0])
+    N = hermite(xi, beam.element_length_m[elem], 0)[0]
+    return N[0] * w[e] + N[1] * theta[e] + N[2] * w[e + 1] + N[3] * theta[e + 1]
+
+
+def linear_at(node_x: np.ndarray, x_m: float, field: np.ndarray) -> np.ndarray:
+    """Linear interpolation between nodes of a nodal field (n_nodes, nt) at x (TTB-2D B58)."""
+    j = int(np.clip(np.searchsorted(node_x, x_m, side="right") - 1, 0, len(node_x) - 2))
+    f = (x_m - node_x[j]) / (node_x[j + 1] - node_x[j])
+    return (1 - f) * field[j] + f * field[j + 1]

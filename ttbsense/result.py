@@ -1,0 +1,166 @@
+"""Results of one crossing, with every output TTB-2D gives, and the JSON summary.
+
+Conventions: displacements positive up (negative = downward, as TTB-2D); bending moment positive
+sagging; contact forces positive in compression (TTB-2D prints them negative) and including the
+wheel inertia term −m_w·r̈ that TTB-2D's output leaves out.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .model import Infrastructure
+
+VEHICLE_DOFS = ("body_bounce_m", "bogie1_bounce_m", "bogie2_bounce_m",
+                "body_pitch_rad", "bogie1_pitch_rad", "bogie2_pitch_rad")
+
+
+@dataclass(frozen=True, eq=False)
+class BridgeResponse:
+    """Bridge fields at the nodes (n_nodes, nt); x is bridge-local (0 = left end)."""
+
+    x_m: np.ndarray
+    disp_m: np.ndarray
+    rotation_rad: np.ndarray
+    vel_m_s: np.ndarray
+    accel_m_s2: np.ndarray
+    bending_moment_Nm: np.ndarray
+    shear_N: np.ndarray
+    static_disp_m: np.ndarray
+    static_bending_moment_Nm: np.ndarray
+    static_shear_N: np.ndarray
+    frequencies_hz: np.ndarray        # bare beam on its supports
+
+
+@dataclass(frozen=True, eq=False)
+class SectionResponse:
+    """Histories (nt,) at a bridge section x (bridge-local): displacement, velocity and
+    acceleration by FE interpolation, bending moment and shear linearly between nodes."""
+
+    x_m: float
+    disp_m: np.ndarray
+    static_disp_m: np.ndarray
+    vel_m_s: np.ndarray
+    accel_m_s2: np.ndarray
+    bending_moment_Nm: np.ndarray
+    static_bending_moment_Nm: np.ndarray
+    shear_N: np.ndarray
+    static_shear_N: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class VehicleResponse:
+    """One vehicle: DOF histories (nt, 6) in VEHICLE_DOFS order and its four wheels (nt, 4)."""
+
+    name: str
+    disp: np.ndarray
+    vel: np.ndarray
+    accel: np.ndarray
+    wheel_x_m: np.ndarray
+    wheel_on_bridge: np.ndarray
+    contact_force_N: np.ndarray           # compression positive, incl. −m_w·r̈
+    wheel_disp_m: np.ndarray              # rail under the wheel + irregularity
+    wheel_accel_m_s2: np.ndarray          # d²/dt² along the moving contact point
+    irregularity_m: np.ndarray
+    irregularity_accel_m_s2: np.ndarray
+    static_wheel_load_N: np.ndarray       # (4,) compression positive
+    frequencies_hz: np.ndarray
+
+    @property
+    def contact_lost(self) -> bool:
+        return bool((self.contact_force_N < 0).any())
+
+
+@dataclass(frozen=True, eq=False)
+class Result:
+    """A crossing's response."""
+
+    scenario: object
+    infrastructure: Infrastructure
+    t_s: np.ndarray
+    x_front_m: np.ndarray
+    dt_s: float
+    bridge: BridgeResponse
+    sections: tuple[SectionResponse, ...]
+    vehicles: tuple[VehicleResponse, ...]
+    n_dofs: int
+    wall_time_s: float
+    timings_s: dict
+    irregularity_seed: int | None
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def n_steps(self) -> int:
+        return len(self.t_s)
+
+    @property
+    def contact_lost(self) -> bool:
+        """True if any wheel pulled on the rail (tensile contact force) during the crossing."""
+        return any(v.contact_lost for v in self.vehicles)
+
+    def model_frequencies_hz(self, count: int = 3) -> np.ndarray:
+        """Lowest natural frequencies of the whole track + bridge model (no vehicles)."""
+        key = ("model_frequencies", count)
+        if key not in self._cache:
+            self._cache[key] = model_frequencies_hz(self.infrastructure, count)
+        return self._cache[key]
+
+    def summary(self) -> dict:
+        """Figures of merit (SI; displacement negative downward; contact positive compression)."""
+        b = self.bridge
+        x = b.x_m
+
+        def extreme(field, fn):
+            k = np.unravel_index(fn(field), field.shape)
+            return float(field[k]), float(x[k[0]])
+
+        dmin, dmin_x = extreme(b.disp_m, np.argmin)
+        bmax, bmax_x = extreme(b.bending_moment_Nm, np.argmax)
+        amax, amax_x = extreme(np.abs(b.accel_m_s2), np.argmax)
+        return {
+            "scenario": getattr(self.scenario, "name", None),
+            "n_steps": self.n_steps,
+            "dt_s": self.dt_s,
+            "n_dofs": self.n_dofs,
+            "wall_time_s": self.wall_time_s,
+            "irregularity_seed": self.irregularity_seed,
+            "contact_lost": self.contact_lost,
+            "bridge": {
+                "length_m": float(x[-1]),
+                "disp_min_m": dmin, "disp_min_x_m": dmin_x,
+                "static_disp_min_m": float(b.static_disp_m.min()),
+                "bending_moment_max_Nm": bmax, "bending_moment_max_x_m": bmax_x,
+                "accel_abs_max_m_s2": amax, "accel_abs_max_x_m": amax_x,
+                "shear_max_N": float(b.shear_N.max()), "shear_min_N": float(b.shear_N.min()),
+                "frequencies_hz": [float(f) for f in b.frequencies_hz[:3]],
+            },
+            "model_frequencies_hz": [float(f) for f in self.model_frequencies_hz(3)],
+            "sections": [{
+                "x_m": s.x_m,
+                "disp_min_m": float(s.disp_m.min()),
+                "static_disp_min_m": float(s.static_disp_m.min()),
+                "bending_moment_max_Nm": float(s.bending_moment_Nm.max()),
+                "static_bending_moment_max_Nm": float(s.static_bending_moment_Nm.max()),
+                "accel_abs_max_m_s2": float(np.abs(s.accel_m_s2).max()),
+            } for s in self.sections],
+            "vehicles": [{
+                "name": v.name,
+                "contact_force_min_N": float(v.contact_force_N.min()),
+                "contact_force_max_N": float(v.contact_force_N.max()),
+                "body_accel_abs_max_m_s2": float(np.abs(v.accel[:, 0]).max()),
+                "frequencies_hz": [float(f) for f in v.frequencies_hz],
+            } for v in self.vehicles],
+        }
+
+
+def model_frequencies_hz(infra: Infrastructure, count: int = 3) -> np.ndarray:
+    """Lowest natural frequencies [Hz] of the track + bridge (fixed DOFs removed)."""
+    free = ~infra.fixed
+    K = infra.stiffness[free][:, free].tocsc()
+    M = infra.mass[free][:, free].tocsc()
+    lam = spla.eigsh(K, k=count, M=M, sigma=0.0, which="LM", return_eigenvectors=False)
+    return np.sqrt(np.sort(np.abs(lam))) / (2 * np.pi)

@@ -1,0 +1,232 @@
+"""Scenario: everything that defines one crossing, from catalog names, overrides or TOML files.
+
+SI inside; the TOML boundary accepts ``speed_km_h`` (converted once here). Unknown keys and names
+are errors that suggest the closest valid one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .catalog import (
+    BridgeSpec, Support, TrackSpec, VehicleSpec, continuous, fixed_fixed, get_bridge, get_psd,
+    get_track, get_train, get_vehicle, simply_supported,
+)
+from .errors import ScenarioError, check_keys, require, unknown_name
+from .solver.coupled import SolverSettings
+from .solver.newmark import SCHEMES
+
+TRACKLESS = "none"  # track preset for wheels running directly on the bridge beam
+
+
+@dataclass(frozen=True)
+class Irregularity:
+    """Rail profile: ``psd`` name (random phases from ``seed``), a ``file``, or smooth."""
+
+    psd: str | None = None
+    file: str | None = None
+    seed: int | None = None
+    sample_step_m: float = 0.01
+
+    def __post_init__(self):
+        require(not (self.psd and self.file), "irregularity", "psd and file",
+                "either psd or file, not both")
+        if self.psd not in (None, "smooth"):
+            get_psd(self.psd)
+        require(self.seed is None or (isinstance(self.seed, int) and self.seed >= 0),
+                "irregularity.seed", self.seed, "an integer >= 0")
+        require(self.sample_step_m > 0, "irregularity.sample_step_m", self.sample_step_m, "> 0")
+
+    @property
+    def is_smooth(self) -> bool:
+        return self.file is None and self.psd in (None, "smooth")
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """Lengths and mesh density (TTB-2D §2: approach and after lengths snap to sleepers)."""
+
+    approach_length_m: float = 30.0
+    after_length_m: float = 30.0
+    rail_elements_per_sleeper: int = 2
+    bridge_elements_per_sleeper: int = 2
+    bridge_element_length_m: float = 0.5     # track-less mode only
+    reduced_track: bool = False              # TTB-2D "redux": no track under the train at t = 0
+
+    def __post_init__(self):
+        for name in ("approach_length_m", "after_length_m"):
+            v = getattr(self, name)
+            require(isinstance(v, (int, float)) and 0 <= v < math.inf, f"geometry.{name}", v, ">= 0")
+        for name in ("rail_elements_per_sleeper", "bridge_elements_per_sleeper"):
+            v = getattr(self, name)
+            require(isinstance(v, int) and v >= 1, f"geometry.{name}", v, "an integer >= 1")
+        require(self.bridge_element_length_m > 0, "geometry.bridge_element_length_m",
+                self.bridge_element_length_m, "> 0")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One crossing: train, speed, track (None = track-less), bridge, profile, mesh and solver."""
+
+    vehicles: tuple[VehicleSpec, ...]
+    speed_m_s: float
+    bridge: BridgeSpec
+    track: TrackSpec | None
+    irregularity: Irregularity = Irregularity()
+    geometry: Geometry = Geometry()
+    solver: SolverSettings = SolverSettings()
+    sections_m: tuple[float, ...] = ()
+    name: str = "scenario"
+    train_name: str | None = None
+
+    def __post_init__(self):
+        require(len(self.vehicles) > 0, "train.vehicles", self.vehicles, "at least one vehicle")
+        require(isinstance(self.speed_m_s, (int, float)) and 0 < self.speed_m_s < math.inf,
+                "train.speed_m_s", self.speed_m_s, "> 0 (m/s)")
+        for i, x in enumerate(self.sections_m):
+            require(0 <= x <= self.bridge.length_m, f"output.sections_m[{i}]", x,
+                    f"0 … {self.bridge.length_m} m (bridge-local)")
+        if self.track is not None:
+            require(not self.geometry.reduced_track or self.track is not None,
+                    "geometry.reduced_track", True, "false in track-less mode")
+
+    def with_(self, **changes) -> Scenario:
+        """Copy with fields replaced (validated)."""
+        return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], base_dir: Path | None = None) -> Scenario:
+        return _from_dict(data, base_dir)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain, JSON/TOML-friendly description (every number in SI)."""
+        def plain(obj):
+            if dataclasses.is_dataclass(obj):
+                return {f.name: plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)
+                        if not f.name.startswith("_")}
+            if isinstance(obj, (tuple, list)):
+                return [plain(o) for o in obj]
+            if isinstance(obj, float) and math.isinf(obj):
+                return "rigid"
+            return obj
+        return plain(self)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read a scenario TOML file (relative file paths resolve against its folder)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(f"scenario file: {str(path)!r} does not exist")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as err:
+        raise ScenarioError(f"scenario file {str(path)!r}: invalid TOML ({err})") from None
+    data.setdefault("name", path.stem)
+    return _from_dict(data, path.parent)
+
+
+_SECTIONS = {"name", "train", "track", "bridge", "irregularity", "geometry", "solver", "output"}
+
+
+def _table(data: dict, key: str, allowed: set[str]) -> dict:
+    t = data.get(key, {})
+    require(isinstance(t, dict), key, t, "a table")
+    check_keys(key, t, allowed)
+    return dict(t)
+
+
+def _fields(cls) -> set[str]:
+    return {f.name for f in dataclasses.fields(cls) if f.init and f.name != "name"}
+
+
+def _override(spec, overrides: dict, label: str):
+    check_keys(f"{label}.overrides", overrides, _fields(type(spec)))
+    return spec.with_(**overrides) if overrides else spec
+
+
+def _stiffness(value, field: str) -> float:
+    if value == "rigid":
+        return math.inf
+    if value == "free":
+        return 0.0
+    require(isinstance(value, (int, float)) and not isinstance(value, bool) and value >= 0,
+            field, value, '"rigid", "free" or a stiffness >= 0')
+    return float(value)
+
+
+def _supports(value, length_m: float) -> tuple[Support, ...]:
+    presets = {"simply_supported": simply_supported, "fixed_fixed": fixed_fixed}
+    if isinstance(value, str):
+        if value.startswith("continuous_"):
+            try:
+                return continuous(length_m, int(value.split("_", 1)[1]))
+            except ValueError:
+                pass
+        if value in presets:
+            return presets[value](length_m)
+        raise unknown_name("bridge.supports", value, [*presets, "continuous_2", "continuous_3"])
+    require(isinstance(value, list) and value, "bridge.supports", value,
+            "a preset name or a list of {x_m, vertical, rotational} tables")
+    out = []
+    for i, s in enumerate(value):
+        field = f"bridge.supports[{i}]"
+        require(isinstance(s, dict), field, s, "a table with x_m, vertical, rotational")
+        check_keys(field, s, {"x_m", "vertical", "rotational"})
+        require("x_m" in s, f"{field}.x_m", None, "a position along the bridge (m)")
+        out.append(Support(float(s["x_m"]), _stiffness(s.get("vertical", "rigid"), f"{field}.vertical"),
+                           _stiffness(s.get("rotational", "free"), f"{field}.rotational")))
+    return tuple(out)
+
+
+def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
+    check_keys("scenario", data, _SECTIONS)
+    train = _table(data, "train", {"preset", "vehicles", "speed_km_h", "speed_m_s", "overrides"})
+    if ("preset" in train) == ("vehicles" in train):
+        raise ScenarioError("train: give exactly one of 'preset' (a convoy name) or 'vehicles' "
+                            "(a list of vehicle names)")
+    if "preset" in train:
+        vehicles = get_train(train["preset"])
+    else:
+        require(isinstance(train["vehicles"], list) and train["vehicles"], "train.vehicles",
+                train["vehicles"], "a non-empty list of vehicle names")
+        vehicles = tuple(get_vehicle(v) for v in train["vehicles"])
+    overrides = train.get("overrides", {})
+    vehicles = tuple(_override(v, overrides, "train") for v in vehicles)
+    if ("speed_km_h" in train) == ("speed_m_s" in train):
+        raise ScenarioError("train: give exactly one of 'speed_km_h' or 'speed_m_s'")
+    speed = train["speed_m_s"] if "speed_m_s" in train else train["speed_km_h"] / 3.6
+    require(isinstance(speed, (int, float)) and speed > 0, "train.speed", speed, "> 0")
+
+    tr = _table(data, "track", {"preset", "overrides"})
+    preset = tr.get("preset", "Zhai2004")
+    track = None if preset == TRACKLESS else _override(get_track(preset), tr.get("overrides", {}), "track")
+
+    br = _table(data, "bridge", {"preset", "length_m", "supports", "overrides"})
+    bridge = get_bridge(br.get("preset", "Xia2003_50m"))
+    changes = dict(br.get("overrides", {}))
+    check_keys("bridge.overrides", changes, _fields(BridgeSpec) - {"supports", "length_m"})
+    length = float(br.get("length_m", bridge.length_m))
+    supports = _supports(br["supports"], length) if "supports" in br else (
+        tuple(Support(s.x_m * length / bridge.length_m, s.vertical_stiffness_N_m,
+                      s.rotational_stiffness_Nm_rad) for s in bridge.supports))
+    bridge = bridge.with_(length_m=length, supports=supports, **changes)
+
+    irr = _table(data, "irregularity", _fields(Irregularity))
+    if irr.get("file") and base_dir is not None and not Path(irr["file"]).is_absolute():
+        irr["file"] = str((base_dir / irr["file"]).resolve())
+    geometry = Geometry(**_table(data, "geometry", _fields(Geometry)))
+    sol = _table(data, "solver", _fields(SolverSettings))
+    if "newmark" in sol and sol["newmark"] not in SCHEMES:
+        raise unknown_name("solver.newmark", sol["newmark"], SCHEMES)
+    out = _table(data, "output", {"sections_m"})
+    return Scenario(
+        vehicles=vehicles, speed_m_s=float(speed), bridge=bridge, track=track,
+        irregularity=Irregularity(**irr), geometry=geometry, solver=SolverSettings(**sol),
+        sections_m=tuple(float(x) for x in out.get("sections_m", ())),
+        name=str(data.get("name", "scenario")), train_name=train.get("preset"),
+    )

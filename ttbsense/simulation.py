@@ -1,0 +1,123 @@
+"""The pipeline of one crossing: scenario → layout → model → coupled solve → Result."""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .catalog import axle_layout, train_length_m
+from .geometry import Layout, track_layout, trackless_layout
+from .irregularity import Profile, load_profile, smooth_profile, synthesize_profile
+from .model import Infrastructure, build_infrastructure
+from .postprocess import hermite_at, linear_at, moment_and_shear, quasi_static_bridge
+from .result import BridgeResponse, Result, SectionResponse, VehicleResponse
+from .scenario import Scenario
+from .solver.coupled import RawResponse, Train, simulate as integrate_crossing
+from .vehicle import vehicle_frequencies_hz, vehicle_model
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True, eq=False)
+class Model:
+    """Everything built from a scenario before time integration."""
+
+    scenario: Scenario
+    layout: Layout
+    infrastructure: Infrastructure
+    train: Train
+    profile: Profile
+
+
+def layout_of(scenario: Scenario) -> Layout:
+    g = scenario.geometry
+    tl = train_length_m(scenario.vehicles)
+    if scenario.track is None:
+        return trackless_layout(
+            bridge_length_m=scenario.bridge.length_m, bridge_element_length_m=g.bridge_element_length_m,
+            train_length_m=tl, approach_length_m=g.approach_length_m, after_length_m=g.after_length_m)
+    return track_layout(
+        sleeper_spacing_m=scenario.track.sleeper_spacing_m, bridge_length_m=scenario.bridge.length_m,
+        train_length_m=tl, approach_length_m=g.approach_length_m, after_length_m=g.after_length_m,
+        rail_elements_per_sleeper=g.rail_elements_per_sleeper,
+        bridge_elements_per_sleeper=g.bridge_elements_per_sleeper, reduced_track=g.reduced_track)
+
+
+def profile_of(scenario: Scenario, layout: Layout) -> Profile:
+    """The rail profile over the model; a PSD profile draws its phases from the recorded seed."""
+    irr = scenario.irregularity
+    if irr.file:
+        return load_profile(irr.file)
+    if irr.is_smooth:
+        return smooth_profile(layout.model_length_m)
+    seed = irr.seed if irr.seed is not None else int(np.random.SeedSequence().entropy % 2**63)
+    return synthesize_profile(irr.psd, layout.model_length_m, irr.sample_step_m,
+                              rng=np.random.default_rng(seed), seed=seed)
+
+
+def build(scenario: Scenario) -> Model:
+    """Layout, track + bridge matrices, vehicles and profile of a scenario."""
+    layout = layout_of(scenario)
+    infra = build_infrastructure(layout, scenario.bridge, scenario.track)
+    _, offsets = axle_layout(scenario.vehicles)
+    train = Train(tuple(vehicle_model(v) for v in scenario.vehicles), offsets, scenario.speed_m_s)
+    return Model(scenario, layout, infra, train, profile_of(scenario, layout))
+
+
+def simulate(scenario: Scenario) -> Result:
+    """Run one crossing and post-process every output."""
+    start = time.perf_counter()
+    model = build(scenario)
+    infra = model.infrastructure
+    record = np.concatenate([infra.bridge.dof_w, infra.bridge.dof_theta])
+    raw = integrate_crossing(infra, model.train, model.profile, scenario.solver, record)
+    result = _package(model, raw, start)
+    log.info("%s: %d steps in %.3f s", scenario.name, result.n_steps, result.wall_time_s)
+    return result
+
+
+def _package(model: Model, raw: RawResponse, start: float) -> Result:
+    infra = model.infrastructure
+    beam = infra.bridge
+    nb = beam.n_nodes
+    w, th = raw.u[:nb], raw.u[nb:]
+    bm, shear = moment_and_shear(beam, w, th)
+    sw, sth = quasi_static_bridge(infra, raw.wheels.dofs, raw.wheels.N, raw.static_wheel_load_N)
+    sbm, sshear = moment_and_shear(beam, sw, sth)
+    x0 = model.layout.bridge_start_m
+    bridge = BridgeResponse(
+        x_m=beam.node_x_m - x0, disp_m=w, rotation_rad=th, vel_m_s=raw.v[:nb],
+        accel_m_s2=raw.a[:nb], bending_moment_Nm=bm, shear_N=shear, static_disp_m=sw,
+        static_bending_moment_Nm=sbm, static_shear_N=sshear,
+        frequencies_hz=infra.bridge_frequencies_hz)
+    sections = tuple(
+        SectionResponse(
+            x_m=x, disp_m=hermite_at(beam, x + x0, w, th),
+            static_disp_m=hermite_at(beam, x + x0, sw, sth),
+            vel_m_s=hermite_at(beam, x + x0, raw.v[:nb], raw.v[nb:]),
+            accel_m_s2=hermite_at(beam, x + x0, raw.a[:nb], raw.a[nb:]),
+            bending_moment_Nm=linear_at(bridge.x_m, x, bm),
+            static_bending_moment_Nm=linear_at(bridge.x_m, x, sbm),
+            shear_N=linear_at(bridge.x_m, x, shear), static_shear_N=linear_at(bridge.x_m, x, sshear))
+        for x in model.scenario.sections_m)
+    wh = raw.wheels
+    on_bridge = (wh.x_m >= x0) & (wh.x_m <= x0 + model.layout.bridge_length_m)
+    vehicles = []
+    for k, veh in enumerate(model.train.vehicles):
+        cols = slice(4 * k, 4 * k + 4)
+        vehicles.append(VehicleResponse(
+            name=veh.spec.name, disp=raw.q[:, k], vel=raw.qd[:, k], accel=raw.qdd[:, k],
+            wheel_x_m=wh.x_m[:, cols], wheel_on_bridge=on_bridge[:, cols],
+            contact_force_N=-raw.contact_force_N[:, cols], wheel_disp_m=raw.wheel_disp_m[:, cols],
+            wheel_accel_m_s2=raw.wheel_accel_m_s2[:, cols], irregularity_m=wh.r_m[:, cols],
+            irregularity_accel_m_s2=wh.r_ddot_m_s2[:, cols],
+            static_wheel_load_N=-raw.static_wheel_load_N[cols],
+            frequencies_hz=vehicle_frequencies_hz(veh)))
+    return Result(
+        scenario=model.scenario, infrastructure=infra, t_s=raw.t_s, x_front_m=raw.x_front_m,
+        dt_s=raw.dt_s, bridge=bridge, sections=sections, vehicles=tuple(vehicles),
+        n_dofs=raw.n_dofs, wall_time_s=time.perf_counter() - start, timings_s=raw.timings_s,
+        irregularity_seed=model.profile.seed)
