@@ -77,8 +77,8 @@ def test_convoy_layouts():
     lead, axles = axle_layout(get_train("Eurostar_11"))
     np.testing.assert_allclose(lead, [0, 24.075, 46.575, 65.275, 83.975, 102.675, 121.375, 140.075, 158.775,
                                       180.74, 208.98], atol=1e-9)
-    np.testing.assert_allclose(axles[2, 2:], axles[3, :2], atol=1e-9)  # articulated: axles coincide
-    assert axles.shape == (11, 4)
+    np.testing.assert_allclose(axles[2][2:], axles[3][:2], atol=1e-9)  # articulated: axles coincide
+    assert len(axles) == 11 and all(a.shape == (4,) for a in axles)
     assert train_length_m(get_train("Eurostar_11")) == pytest.approx(225.98, abs=1e-9)
     assert train_length_m(get_train("Manchester_x1")) == pytest.approx(21.56, abs=1e-9)
     assert train_length_m(get_train("ChineseStar_4")) == pytest.approx(84.66, abs=1e-9)

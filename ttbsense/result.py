@@ -15,10 +15,6 @@ import scipy.sparse.linalg as spla
 
 from .model import Infrastructure
 
-VEHICLE_DOFS = ("body_bounce_m", "bogie1_bounce_m", "bogie2_bounce_m",
-                "body_pitch_rad", "bogie1_pitch_rad", "bogie2_pitch_rad")
-
-
 @dataclass(frozen=True, eq=False)
 class BridgeResponse:
     """Bridge fields at the nodes (n_nodes, nt); x is bridge-local (0 = left end)."""
@@ -54,9 +50,10 @@ class SectionResponse:
 
 @dataclass(frozen=True, eq=False)
 class VehicleResponse:
-    """One vehicle: DOF histories (nt, 6) in VEHICLE_DOFS order and its four wheels (nt, 4)."""
+    """One vehicle: DOF histories (nt, n_dofs) named by ``dof_names``, and its wheels (nt, n_wheels)."""
 
     name: str
+    dof_names: tuple[str, ...]
     disp: np.ndarray
     vel: np.ndarray
     accel: np.ndarray

@@ -63,7 +63,8 @@ def build(scenario: Scenario) -> Model:
     layout = layout_of(scenario)
     infra = build_infrastructure(layout, scenario.bridge, scenario.track)
     _, offsets = axle_layout(scenario.vehicles)
-    train = Train(tuple(vehicle_model(v) for v in scenario.vehicles), offsets, scenario.speed_m_s)
+    train = Train(tuple(vehicle_model(v) for v in scenario.vehicles), tuple(offsets),
+                  scenario.speed_m_s)
     return Model(scenario, layout, infra, train, profile_of(scenario, layout))
 
 
@@ -106,11 +107,11 @@ def _package(model: Model, raw: RawResponse, start: float) -> Result:
     wh = raw.wheels
     on_bridge = (wh.x_m >= x0) & (wh.x_m <= x0 + model.layout.bridge_length_m)
     vehicles = []
-    for k, veh in enumerate(model.train.vehicles):
-        cols = slice(4 * k, 4 * k + 4)
+    for veh, dof, cols in zip(model.train.vehicles, model.train.dof_slices(),
+                              model.train.wheel_slices()):
         vehicles.append(VehicleResponse(
-            name=veh.spec.name, disp=raw.q[:, k], vel=raw.qd[:, k], accel=raw.qdd[:, k],
-            wheel_x_m=wh.x_m[:, cols], wheel_on_bridge=on_bridge[:, cols],
+            name=veh.name, dof_names=veh.dof_names, disp=raw.q[:, dof], vel=raw.qd[:, dof],
+            accel=raw.qdd[:, dof], wheel_x_m=wh.x_m[:, cols], wheel_on_bridge=on_bridge[:, cols],
             contact_force_N=-raw.contact_force_N[:, cols], wheel_disp_m=raw.wheel_disp_m[:, cols],
             wheel_accel_m_s2=raw.wheel_accel_m_s2[:, cols], irregularity_m=wh.r_m[:, cols],
             irregularity_accel_m_s2=wh.r_ddot_m_s2[:, cols],

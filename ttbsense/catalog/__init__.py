@@ -5,7 +5,7 @@ from ttbsense.catalog.bridges import (BRIDGES, RIGID, BridgeSpec, Support, conti
 from ttbsense.catalog.psds import PSDS, IrregularityPSD, get_psd
 from ttbsense.catalog.tracks import TRACKS, TrackSpec, get_track
 from ttbsense.catalog.trains import TRAINS, axle_layout, get_train, train_length_m
-from ttbsense.catalog.vehicles import VEHICLES, VehicleSpec, get_vehicle
+from ttbsense.catalog.vehicles import VEHICLES, SprungMassSpec, VehicleSpec, get_vehicle
 from ttbsense.errors import unknown_name
 
 _REGISTRIES = {"vehicles": VEHICLES, "trains": TRAINS, "tracks": TRACKS, "bridges": BRIDGES, "psds": PSDS}
@@ -19,6 +19,6 @@ def names(kind: str) -> tuple[str, ...]:
         raise unknown_name("catalog kind", str(kind), _REGISTRIES) from None
 
 
-__all__ = ["VehicleSpec", "VEHICLES", "get_vehicle", "TRAINS", "get_train", "axle_layout", "train_length_m",
+__all__ = ["VehicleSpec", "SprungMassSpec", "VEHICLES", "get_vehicle", "TRAINS", "get_train", "axle_layout", "train_length_m",
            "TrackSpec", "TRACKS", "get_track", "Support", "BridgeSpec", "RIGID", "simply_supported",
            "fixed_fixed", "continuous", "BRIDGES", "get_bridge", "IrregularityPSD", "PSDS", "get_psd", "names"]

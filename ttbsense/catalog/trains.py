@@ -34,25 +34,24 @@ def get_train(name: str) -> tuple[VehicleSpec, ...]:
         raise unknown_name("train.preset", name, TRAINS) from None
 
 
-def axle_layout(vehicles: Iterable[VehicleSpec | str]) -> tuple[np.ndarray, np.ndarray]:
+def axle_layout(vehicles: Iterable[VehicleSpec | str]) -> tuple[np.ndarray, list[np.ndarray]]:
     """Convoy axle positions behind the train's leading axle [m] (vehicles coupled end to end).
 
-    Returns (D (nveh,), offsets (nveh, 4)) with D_1 = 0,
-    D_n = D_{n-1} + Lb_{n-1}/2 + L_{n-1} + Le_R(n-1) + Le_F(n) - Lb_n/2, offsets = D_n + axle offsets.
+    Returns (D (nveh,), [offsets of each vehicle's axles]) with D_1 = 0 and
+    D_n = D_{n-1} + (Lb/2 + L + Le_R)_{n-1} + (Le_F - Lb/2)_n.
     """
     specs = [get_vehicle(v) for v in vehicles]
     require(len(specs) > 0, "train.vehicles", specs, "at least one vehicle")
     lead = [0.0]
     for prev, veh in zip(specs, specs[1:]):
-        lead.append(lead[-1] + prev.bogie_wheelbase_m / 2 + prev.bogie_spacing_m + prev.rear_overhang_m
-                    + veh.front_overhang_m - veh.bogie_wheelbase_m / 2)
+        lead.append(lead[-1] + prev.lead_axle_to_rear_end_m + veh.front_end_to_lead_axle_m)
     lead = np.array(lead)
-    return lead, lead[:, None] + np.array([s.axle_offsets_m for s in specs])
+    return lead, [d + s.axle_offsets_m for d, s in zip(lead, specs)]
 
 
 def train_length_m(vehicles: Iterable[VehicleSpec | str]) -> float:
     """TL: first to last axle [m]."""
-    return float(axle_layout(vehicles)[1][-1, -1])
+    return float(max(o.max() for o in axle_layout(vehicles)[1]))
 
 
 __all__ = ["TRAINS", "get_train", "axle_layout", "train_length_m"]

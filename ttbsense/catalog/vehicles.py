@@ -113,7 +113,50 @@ class VehicleSpec:
         """Coupling point to coupling point, Le_F + L + Le_R [m]."""
         return self.front_overhang_m + self.bogie_spacing_m + self.rear_overhang_m
 
+    @property
+    def lead_axle_to_rear_end_m(self) -> float:
+        """Leading axle to the rear coupling point, Lb/2 + L + Le_R [m]."""
+        return self.bogie_wheelbase_m / 2 + self.bogie_spacing_m + self.rear_overhang_m
+
+    @property
+    def front_end_to_lead_axle_m(self) -> float:
+        """Front coupling point to the leading axle, Le_F − Lb/2 [m]."""
+        return self.front_overhang_m - self.bogie_wheelbase_m / 2
+
     def with_(self, **changes) -> VehicleSpec:
+        """Copy with some fields changed (validated)."""
+        return _replace(self, f"vehicle {self.name!r}", changes)
+
+
+@dataclass(frozen=True)
+class SprungMassSpec:
+    """A mass on a spring-damper over one wheel: the classic moving sprung-mass (VBI) oracle.
+
+    One DOF (the mass's vertical displacement); the wheel of mass ``wheel_mass_kg`` follows the
+    rail. Lengths are zero, so several sprung masses in a train sit at one point unless spaced.
+    """
+
+    name: str
+    body_mass_kg: float
+    stiffness_N_m: float
+    damping_Ns_m: float = 0.0
+    wheel_mass_kg: float = 0.0
+    spacing_m: float = 0.0       # distance to the next vehicle's wheel in a convoy
+    source: str = ""
+
+    def __post_init__(self):
+        require(isinstance(self.name, str) and self.name != "", "vehicle.name", self.name, "a non-empty string")
+        _check_fields(self, f"vehicle {self.name!r}", {
+            "body_mass_kg": POSITIVE, "stiffness_N_m": POSITIVE, "damping_Ns_m": NON_NEGATIVE,
+            "wheel_mass_kg": NON_NEGATIVE, "spacing_m": NON_NEGATIVE})
+
+    axle_offsets_m = property(lambda self: np.zeros(1), doc="(1,) the single axle [m]")
+    total_mass_kg = property(lambda self: self.body_mass_kg + self.wheel_mass_kg, doc="[kg]")
+    lead_axle_to_rear_end_m = property(lambda self: self.spacing_m, doc="[m]")
+    front_end_to_lead_axle_m = property(lambda self: 0.0, doc="[m]")
+    length_m = property(lambda self: self.spacing_m, doc="[m]")
+
+    def with_(self, **changes) -> SprungMassSpec:
         """Copy with some fields changed (validated)."""
         return _replace(self, f"vehicle {self.name!r}", changes)
 
@@ -169,8 +212,8 @@ VEHICLES: dict[str, VehicleSpec] = {v.name: v for v in (
 
 
 def get_vehicle(name_or_spec: str | VehicleSpec) -> VehicleSpec:
-    """Vehicle by registry name; a VehicleSpec is returned unchanged."""
-    if isinstance(name_or_spec, VehicleSpec):
+    """Vehicle by registry name; a VehicleSpec (or SprungMassSpec) is returned unchanged."""
+    if isinstance(name_or_spec, (VehicleSpec, SprungMassSpec)):
         return name_or_spec
     require(isinstance(name_or_spec, str), "train.vehicles", name_or_spec, "a vehicle name or VehicleSpec")
     try:
@@ -179,4 +222,4 @@ def get_vehicle(name_or_spec: str | VehicleSpec) -> VehicleSpec:
         raise unknown_name("train.vehicles", name_or_spec, VEHICLES) from None
 
 
-__all__ = ["VehicleSpec", "VEHICLES", "get_vehicle"]
+__all__ = ["VehicleSpec", "SprungMassSpec", "VEHICLES", "get_vehicle"]

@@ -12,6 +12,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -44,12 +45,39 @@ class Train:
     """Vehicles in running order, their axle positions and the constant speed."""
 
     vehicles: tuple[VehicleModel, ...]
-    axle_offsets_m: np.ndarray          # (n_vehicles, 4) distance behind the train's leading axle
+    axle_offsets_m: tuple[np.ndarray, ...]   # per vehicle: distance behind the train's leading axle
     speed_m_s: float
 
     @property
+    def wheel_offsets_m(self) -> np.ndarray:
+        return np.concatenate(self.axle_offsets_m)
+
+    @property
     def n_wheels(self) -> int:
-        return 4 * len(self.vehicles)
+        return sum(v.n_wheels for v in self.vehicles)
+
+    @property
+    def n_dofs(self) -> int:
+        return sum(v.n_dofs for v in self.vehicles)
+
+    def dof_slices(self) -> list[slice]:
+        ends = np.cumsum([0] + [v.n_dofs for v in self.vehicles])
+        return [slice(a, b) for a, b in zip(ends[:-1], ends[1:])]
+
+    def wheel_slices(self) -> list[slice]:
+        ends = np.cumsum([0] + [v.n_wheels for v in self.vehicles])
+        return [slice(a, b) for a, b in zip(ends[:-1], ends[1:])]
+
+    def block(self, name: str) -> np.ndarray:
+        """Block-diagonal (nq, nq) of a vehicle matrix: 'mass', 'damping' or 'stiffness'."""
+        return scipy.linalg.block_diag(*(getattr(v, name) for v in self.vehicles))
+
+    def wheel_map(self) -> np.ndarray:
+        """(nw, nq) rows b_i in the train's DOF numbering."""
+        return scipy.linalg.block_diag(*(v.wheel_map for v in self.vehicles))
+
+    def per_wheel(self, name: str) -> np.ndarray:
+        return np.concatenate([getattr(v, name) for v in self.vehicles])
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,7 +106,7 @@ class RawResponse:
     u: np.ndarray                        # (n_rec, nt)
     v: np.ndarray
     a: np.ndarray
-    q: np.ndarray                        # (nt, n_veh, 6)
+    q: np.ndarray                        # (nt, nq) all vehicle DOFs
     qd: np.ndarray
     qdd: np.ndarray
     wheel_disp_m: np.ndarray             # (nt, nw) z = N·u + r
@@ -99,7 +127,7 @@ def wheel_kinematics(infra: Infrastructure, train: Train, t_s: np.ndarray, profi
     v = train.speed_m_s
     x_front = lay.train_start_m + v * t_s
     x_front[-1] = lay.train_end_m
-    x = x_front[:, None] - train.axle_offsets_m.reshape(1, -1)
+    x = x_front[:, None] - train.wheel_offsets_m[None, :]
     beam = infra.running
     dofs, N = beam.probe(x, 0)
     _, dN = beam.probe(x, 1)
@@ -125,9 +153,8 @@ def _coupling_vectors(wheels: Wheels, train: Train, nm: np.ndarray):
     """W_i and E_i (nt, nw, 4) and κ_i of the Schur system (kernels module docstring)."""
     a0, a1 = nm[0], nm[1]
     v = train.speed_m_s
-    m = np.concatenate([veh.wheelset_mass_kg for veh in train.vehicles])
-    kp = np.concatenate([veh.primary_stiffness_N_m for veh in train.vehicles])
-    cp = np.concatenate([veh.primary_damping_Ns_m for veh in train.vehicles])
+    m, kp, cp = (train.per_wheel(k) for k in ("wheelset_mass_kg", "primary_stiffness_N_m",
+                                              "primary_damping_Ns_m"))
     kappa = kp + a1 * cp
     W = ((kappa + a0 * m)[:, None] * wheels.N + ((cp + 2 * a1 * m) * v)[:, None] * wheels.dN
          + (m * v * v)[:, None] * wheels.d2N)
@@ -144,9 +171,9 @@ def _static_state(infra: Infrastructure, train: Train, wheels: Wheels, settings:
     the static wheel loads (TTB-2D starts it undeformed; so does ttb2d_compat).
     """
     n = infra.n_dofs
-    nv = len(train.vehicles)
+    nq = train.n_dofs
     K0 = infra.stiffness + sp.diags(infra.fixed.astype(float))
-    q0 = np.array([rigid_ground_state(veh) for veh in train.vehicles])
+    q0 = np.concatenate([rigid_ground_state(veh) for veh in train.vehicles])
     d, N, r = wheels.dofs[0], wheels.N[0], wheels.r_m[0]
     if not settings.interaction:
         if settings.ttb2d_compat:
@@ -154,30 +181,26 @@ def _static_state(infra: Infrastructure, train: Train, wheels: Wheels, settings:
         f = np.zeros(n)
         np.add.at(f, d, N * loads[:, None])
         return spla.spsolve(K0.tocsc(), f), q0
-    kp = np.concatenate([veh.primary_stiffness_N_m for veh in train.vehicles])
-    mw = np.concatenate([veh.wheelset_mass_kg for veh in train.vehicles])
-    B = np.concatenate([veh.wheel_map for veh in train.vehicles])        # (nw, 6)
-    veh_of = np.repeat(np.arange(nv), 4)
-    qcol = n + 6 * veh_of[:, None] + np.arange(6)[None, :]             # (nw, 6)
-    rows, cols, vals = [], [], []
-
-    def add(rr, cc, vv):
-        rows.append(rr.ravel()); cols.append(cc.ravel()); vals.append(vv.ravel())
-
-    add(np.repeat(d, 4, 1), np.tile(d, (1, 4)), kp[:, None, None] * N[:, :, None] * N[:, None, :])
-    add(np.repeat(d, 6, 1), np.tile(qcol, (1, 4)), -kp[:, None, None] * N[:, :, None] * B[:, None, :])
-    add(np.repeat(qcol, 4, 1), np.tile(d, (1, 6)), -kp[:, None, None] * B[:, :, None] * N[:, None, :])
-    Kv = sp.block_diag([veh.stiffness for veh in train.vehicles])
-    coupling = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                             shape=(n + 6 * nv, n + 6 * nv))
-    Ks = sp.block_diag([K0, Kv]) + coupling
-    f = np.zeros(n + 6 * nv)
+    kp = train.per_wheel("primary_stiffness_N_m")
+    mw = train.per_wheel("wheelset_mass_kg")
+    B = train.wheel_map()                                               # (nw, nq)
+    qcol = np.broadcast_to(n + np.arange(nq), B.shape)
+    nw = len(kp)
+    rr = [np.repeat(d, 4, 1), np.repeat(d, nq, 1), np.repeat(qcol, 4, 1)]
+    cc = [np.tile(d, (1, 4)), np.tile(qcol, (1, 4)), np.tile(d, (1, nq))]
+    vv = [kp[:, None, None] * N[:, :, None] * N[:, None, :],
+          -kp[:, None, None] * N[:, :, None] * B[:, None, :],
+          -kp[:, None, None] * B[:, :, None] * N[:, None, :]]
+    coupling = sp.coo_matrix(
+        (np.concatenate([v.reshape(nw, -1).ravel() for v in vv]),
+         (np.concatenate([x.ravel() for x in rr]), np.concatenate([x.ravel() for x in cc]))),
+        shape=(n + nq, n + nq))
+    Ks = sp.block_diag([K0, sp.csr_matrix(train.block("stiffness"))]) + coupling
+    f = np.zeros(n + nq)
     np.add.at(f, d, N * (mw * GRAVITY_M_S2 - kp * r)[:, None])
-    fq = np.concatenate([veh.gravity_load_N for veh in train.vehicles]).reshape(nv, 6)
-    np.add.at(fq, veh_of, (kp * r)[:, None] * B)
-    f[n:] = fq.ravel()
+    f[n:] = np.concatenate([veh.gravity_load_N for veh in train.vehicles]) + B.T @ (kp * r)
     sol = spla.spsolve(Ks.tocsc(), f)
-    return sol[:n], sol[n:].reshape(nv, 6)
+    return sol[:n], sol[n:]
 
 
 def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: SolverSettings,
@@ -191,7 +214,6 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
     gamma, beta = scheme(settings.newmark)
     nm = newmark_constants(gamma, beta, dt)
     x_front, wheels = wheel_kinematics(infra, train, t_s, profile, settings.ttb2d_compat)
-    nv = len(train.vehicles)
     nw = train.n_wheels
     loads = -np.concatenate([static_wheel_loads_N(veh) for veh in train.vehicles])
     W, E, kappa, mw, kp, cp = _coupling_vectors(wheels, train, nm)
@@ -216,13 +238,10 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
     use_z = False
     z_rows = np.zeros((1, 1))
     z_index = np.zeros(infra.n_dofs, np.int64)
-    H = np.zeros((nw, nw))
-    veh_ainv = np.empty((nv, 6, 6))
-    for k, veh in enumerate(train.vehicles):
-        Av = veh.stiffness + nm[0] * veh.mass + nm[1] * veh.damping
-        veh_ainv[k] = np.linalg.inv(Av)
-        B = veh.wheel_map
-        H[4 * k:4 * k + 4, 4 * k:4 * k + 4] = B @ veh_ainv[k] @ B.T
+    Mv, Cv = train.block("mass"), train.block("damping")
+    veh_ainv = np.linalg.inv(train.block("stiffness") + nm[0] * Mv + nm[1] * Cv)
+    B = train.wheel_map()
+    H = B @ veh_ainv @ B.T
     if settings.interaction:
         cols = inv[run_dofs]
         zc = compliance_rows(fac.rows, fac.cols, fac.inv_diag, cols)
@@ -241,30 +260,28 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
     nt = len(t_s)
     rec = np.asarray(record_dofs, np.int64)
     out = {k: np.empty((nt, len(rec))) for k in ("u", "v", "a")}
-    outq = {k: np.empty((nt, nv, 6)) for k in ("q", "qd", "qdd")}
+    outq = {k: np.empty((nt, train.n_dofs)) for k in ("q", "qd", "qdd")}
     outw = {k: np.empty((nt, nw)) for k in ("z", "zd", "zdd", "F")}
     u = u0[fac.perm].copy()
     q = q0.copy()
     integrate(fac.rows, fac.cols, fac.inv_diag, m_band, c_band, nm, train.speed_m_s, GRAVITY_M_S2,
               dofs_p, wheels.N, wheels.dN, wheels.d2N, W, E,
               wheels.r_m, wheels.r_dot_m_s, wheels.r_ddot_m_s2,
-              mw, kp, cp, np.repeat(np.arange(nv), 4), np.concatenate([v.wheel_map for v in train.vehicles]),
-              loads, np.array([v.mass for v in train.vehicles]),
-              np.array([v.damping for v in train.vehicles]), veh_ainv,
-              np.array([v.gravity_load_N for v in train.vehicles]),
+              mw, kp, cp, B, loads, Mv, Cv, veh_ainv,
+              np.concatenate([v.gravity_load_N for v in train.vehicles]),
               settings.interaction, s_inv, z_rows, z_index, use_z,
               u, q, inv[rec], out["u"], out["v"], out["a"], outq["q"], outq["qd"], outq["qdd"],
               outw["z"], outw["zd"], outw["zdd"], outw["F"])
     t_end = clock()
     timings = {"setup": t_setup - t_start, "factorize": t_factor - t_setup,
                "schur": t_schur - t_factor, "integrate": t_end - t_schur}
-    log.info("crossing: %d steps, %d DOFs, kd=%d, %s", nt, infra.n_dofs + 6 * nv, fac.bandwidth,
+    log.info("crossing: %d steps, %d DOFs, kd=%d, %s", nt, infra.n_dofs + train.n_dofs, fac.bandwidth,
              ", ".join(f"{k} {v * 1e3:.1f} ms" for k, v in timings.items()))
     return RawResponse(
         t_s=t_s, x_front_m=x_front, wheels=wheels, record_dofs=rec,
         u=out["u"].T.copy(), v=out["v"].T.copy(), a=out["a"].T.copy(), q=outq["q"], qd=outq["qd"], qdd=outq["qdd"],
         wheel_disp_m=outw["z"], wheel_vel_m_s=outw["zd"], wheel_accel_m_s2=outw["zdd"],
         contact_force_N=outw["F"], static_wheel_load_N=loads, dt_s=dt,
-        n_dofs=infra.n_dofs + 6 * nv, bandwidth=fac.bandwidth, timings_s=timings,
+        n_dofs=infra.n_dofs + train.n_dofs, bandwidth=fac.bandwidth, timings_s=timings,
     )
 

@@ -67,34 +67,19 @@ def _dot4(w, x, d):
     return w[0] * x[d[0]] + w[1] * x[d[1]] + w[2] * x[d[2]] + w[3] * x[d[3]]
 
 
-@numba.njit(cache=True, fastmath=True)
-def _band_matvec(m_band, c_band, x_pad, y_pad, out):
-    """out = M·x + C·y with full-band storage m_band[i, K + k] = M[i, i + k], padded vectors."""
-    n, w = m_band.shape
-    for i in range(n):
+@numba.njit(cache=True)
+def _matvec(A, x, out):
+    for i in range(A.shape[0]):
         acc = 0.0
-        for k in range(w):
-            acc += m_band[i, k] * x_pad[i + k] + c_band[i, k] * y_pad[i + k]
+        for j in range(A.shape[1]):
+            acc += A[i, j] * x[j]
         out[i] = acc
-
-
-def full_band(A, perm, K: int) -> np.ndarray:
-    """(n, 2K+1) full-band storage of A in the permuted ordering: band[i, K + k] = A[i, i+k]."""
-    import scipy.sparse as sp
-
-    P = sp.csr_matrix(A)[perm][:, perm].tocoo()
-    off = P.col - P.row
-    if P.nnz and np.abs(off).max() > K:
-        raise ValueError(f"matrix bandwidth {np.abs(off).max()} exceeds {K}")
-    band = np.zeros((A.shape[0], 2 * K + 1))
-    np.add.at(band, (P.row, off + K), P.data)
-    return band
 
 
 @numba.njit(cache=True)
 def _record(n, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
-            dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp, wheel_vehicle,
-            wheel_map, coupled, static_load, out_z, out_zd, out_zdd, out_force):
+            dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp, wheel_map,
+            coupled, static_load, out_z, out_zd, out_zdd, out_force):
     for k in range(rec_dofs.shape[0]):
         out_u[n, k] = u[rec_dofs[k]]
         out_v[n, k] = v[rec_dofs[k]]
@@ -115,12 +100,11 @@ def _record(n, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd
         out_zd[n, i] = zd
         out_zdd[n, i] = zdd
         if coupled:
-            k = wheel_vehicle[i]
             top = 0.0
             topd = 0.0
-            for c in range(6):
-                top += wheel_map[i, c] * q[k, c]
-                topd += wheel_map[i, c] * qd[k, c]
+            for c in range(q.shape[0]):
+                top += wheel_map[i, c] * q[c]
+                topd += wheel_map[i, c] * qd[c]
             out_force[n, i] = (kp[i] * (top - z) + cp[i] * (topd - zd)
                                + wheel_mass[i] * (gravity - zdd))
         else:
@@ -130,20 +114,24 @@ def _record(n, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd
 @numba.njit(cache=True)
 def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
               dofs, N0, N1, N2, W, E, r, rd, rdd,
-              wheel_mass, kp, cp, wheel_vehicle, wheel_map, static_load,
+              wheel_mass, kp, cp, wheel_map, static_load,
               veh_mass, veh_damp, veh_ainv, veh_gravity,
               coupled, s_inv, z_rows, z_index, use_z,
               u, q, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
               out_z, out_zd, out_zdd, out_force):
-    """Run all steps from the initial state (u, q; zero velocity and acceleration)."""
+    """Run all steps from the initial state (u, q; zero velocity and acceleration).
+
+    u: infrastructure DOFs in the banded ordering; q: all vehicle DOFs (block-diagonal
+    veh_* matrices); wheel_map: (nw, nq) rows b_i in the global vehicle numbering.
+    """
     a0, a1, a2, a3, a4, a5 = nm[0], nm[1], nm[2], nm[3], nm[4], nm[5]
     nt, nw, _ = dofs.shape
     n = u.shape[0]
-    nv = q.shape[0]
+    nq = q.shape[0]
     v = np.zeros(n)
     a = np.zeros(n)
-    qd = np.zeros((nv, 6))
-    qdd = np.zeros((nv, 6))
+    qd = np.zeros(nq)
+    qdd = np.zeros(nq)
     K = (m_band.shape[1] - 1) // 2
     Ah_pad = np.zeros(n + 2 * K)
     Bh_pad = np.zeros(n + 2 * K)
@@ -152,49 +140,47 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
     rhs = np.zeros(n)
     y = np.zeros(n)
     work = np.zeros(n)
-    Aq = np.zeros((nv, 6))
-    Bq = np.zeros((nv, 6))
-    fq = np.zeros((nv, 6))
-    zq = np.zeros((nv, 6))
-    tq = np.zeros((nv, 6))
+    Aq = np.zeros(nq)
+    Bq = np.zeros(nq)
+    fq = np.zeros(nq)
+    tmp = np.zeros(nq)
+    zq = np.zeros(nq)
+    tq = np.zeros(nq)
     ew = np.zeros(nw)
     ee = np.zeros(nw)
     rs = np.zeros(nw)
     s = np.zeros(nw)
     _record(0, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
-            dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp, wheel_vehicle,
-            wheel_map, coupled, static_load, out_z, out_zd, out_zdd, out_force)
+            dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp, wheel_map,
+            coupled, static_load, out_z, out_zd, out_zdd, out_force)
     for i in range(n):
         Ah[i] = a0 * u[i] + a2 * v[i] + a3 * a[i]
         Bh[i] = a1 * u[i] - a4 * v[i] - a5 * a[i]
     for step in range(1, nt):
         _band_matvec(m_band, c_band, Ah_pad, Bh_pad, rhs)
-        for k in range(nv):
-            for c in range(6):
-                Aq[k, c] = a0 * q[k, c] + a2 * qd[k, c] + a3 * qdd[k, c]
-                Bq[k, c] = a1 * q[k, c] - a4 * qd[k, c] - a5 * qdd[k, c]
-            for c in range(6):
-                acc = veh_gravity[k, c]
-                for e in range(6):
-                    acc += veh_mass[k, c, e] * Aq[k, e] + veh_damp[k, c, e] * Bq[k, e]
-                fq[k, c] = acc
+        for c in range(nq):
+            Aq[c] = a0 * q[c] + a2 * qd[c] + a3 * qdd[c]
+            Bq[c] = a1 * q[c] - a4 * qd[c] - a5 * qdd[c]
+        _matvec(veh_mass, Aq, fq)
+        _matvec(veh_damp, Bq, tmp)
+        for c in range(nq):
+            fq[c] += tmp[c] + veh_gravity[c]
         for i in range(nw):
             d = dofs[step, i]
             w0 = N0[step, i]
             if coupled:
-                k = wheel_vehicle[i]
                 NA = _dot4(w0, Ah, d)
                 NB = _dot4(w0, Bh, d)
                 NpB = _dot4(N1[step, i], Bh, d)
                 bB = 0.0
-                for c in range(6):
-                    bB += wheel_map[i, c] * Bq[k, c]
+                for c in range(nq):
+                    bB += wheel_map[i, c] * Bq[c]
                 m = wheel_mass[i]
                 irr = kp[i] * r[step, i] + cp[i] * rd[step, i]
                 g = (m * NA + cp[i] * NB + 2.0 * m * speed * NpB - cp[i] * bB
                      + m * (gravity - rdd[step, i]) - irr)
-                for c in range(6):
-                    fq[k, c] += wheel_map[i, c] * (irr - cp[i] * NB)
+                for c in range(nq):
+                    fq[c] += wheel_map[i, c] * (irr - cp[i] * NB)
             else:
                 g = static_load[i]
             for b in range(4):
@@ -203,32 +189,20 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
             y[i] = rhs[i]
         band_solve(rows, cols, inv_diag, y, work)
         if coupled:
-            for k in range(nv):
-                for c in range(6):
-                    acc = 0.0
-                    for e in range(6):
-                        acc += veh_ainv[k, c, e] * fq[k, e]
-                    zq[k, c] = acc
-                    tq[k, c] = 0.0
+            _matvec(veh_ainv, fq, zq)
+            tq[:] = 0.0
             for i in range(nw):
                 d = dofs[step, i]
                 ew[i] = _dot4(W[step, i], y, d)
                 ee[i] = _dot4(E[step, i], y, d)
-                k = wheel_vehicle[i]
-                for c in range(6):
-                    tq[k, c] += wheel_map[i, c] * ee[i]
+                for c in range(nq):
+                    tq[c] += wheel_map[i, c] * ee[i]
+            _matvec(veh_ainv, tq, tmp)
             for i in range(nw):
-                k = wheel_vehicle[i]
                 hq = 0.0
-                he = 0.0
-                for c in range(6):
-                    acc = 0.0
-                    for e in range(6):
-                        acc += veh_ainv[k, c, e] * tq[k, e]
-                    he += wheel_map[i, c] * acc
-                    hq += wheel_map[i, c] * zq[k, c]
-                kap = kp[i] + a1 * cp[i]
-                rs[i] = ew[i] - kap * (hq + he)
+                for c in range(nq):
+                    hq += wheel_map[i, c] * (zq[c] + tmp[c])
+                rs[i] = ew[i] - (kp[i] + a1 * cp[i]) * hq
             for i in range(nw):
                 acc = 0.0
                 for j in range(nw):
@@ -255,23 +229,16 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
                 for i in range(n):
                     y[i] = rhs[i]
                 band_solve(rows, cols, inv_diag, y, work)
-            for k in range(nv):
-                for c in range(6):
-                    tq[k, c] = fq[k, c]
             for i in range(nw):
                 eu = _dot4(E[step, i], y, dofs[step, i])
-                k = wheel_vehicle[i]
-                for c in range(6):
-                    tq[k, c] += wheel_map[i, c] * eu
-            fq[:, :] = tq
-        for k in range(nv):
-            for c in range(6):
-                acc = 0.0
-                for e in range(6):
-                    acc += veh_ainv[k, c, e] * fq[k, e]
-                q[k, c] = acc
-                qd[k, c] = a1 * acc - Bq[k, c]
-                qdd[k, c] = a0 * acc - Aq[k, c]
+                for c in range(nq):
+                    fq[c] += wheel_map[i, c] * eu
+        _matvec(veh_ainv, fq, tmp)
+        for c in range(nq):
+            qc = tmp[c]
+            qd[c] = a1 * qc - Bq[c]
+            qdd[c] = a0 * qc - Aq[c]
+            q[c] = qc
         for i in range(n):
             ui = y[i]
             vi = a1 * ui - Bh[i]
@@ -283,5 +250,28 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
             Bh[i] = a1 * ui - a4 * vi - a5 * ai
         _record(step, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
                 out_qdd, dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp,
-                wheel_vehicle, wheel_map, coupled, static_load, out_z, out_zd, out_zdd,
-                out_force)
+                wheel_map, coupled, static_load, out_z, out_zd, out_zdd, out_force)
+
+
+@numba.njit(cache=True, fastmath=True)
+def _band_matvec(m_band, c_band, x_pad, y_pad, out):
+    """out = M·x + C·y with full-band storage m_band[i, K + k] = M[i, i + k], padded vectors."""
+    n, w = m_band.shape
+    for i in range(n):
+        acc = 0.0
+        for k in range(w):
+            acc += m_band[i, k] * x_pad[i + k] + c_band[i, k] * y_pad[i + k]
+        out[i] = acc
+
+
+def full_band(A, perm, K: int) -> np.ndarray:
+    """(n, 2K+1) full-band storage of A in the permuted ordering: band[i, K + k] = A[i, i+k]."""
+    import scipy.sparse as sp
+
+    P = sp.csr_matrix(A)[perm][:, perm].tocoo()
+    off = P.col - P.row
+    if P.nnz and np.abs(off).max() > K:
+        raise ValueError(f"matrix bandwidth {np.abs(off).max()} exceeds {K}")
+    band = np.zeros((A.shape[0], 2 * K + 1))
+    np.add.at(band, (P.row, off + K), P.data)
+    return band
