@@ -7,7 +7,7 @@ from ttbsense.catalog import get_psd
 from ttbsense.errors import ScenarioError
 from ttbsense.irregularity import Profile, load_profile, smooth_profile, synthesize_profile
 
-REFERENCE = Path(__file__).parent / "reference" / "S1_random" / "irregularity_profile.csv"
+REFERENCE = Path(__file__).parents[1] / "scenarios" / "data" / "ttb2d_fra6_profile.csv"
 
 
 def ttb_default_profile():

@@ -10,9 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
+from .fe.modes import lowest_frequencies_hz
 from .model import Infrastructure
 
 @dataclass(frozen=True, eq=False)
@@ -157,7 +156,5 @@ class Result:
 def model_frequencies_hz(infra: Infrastructure, count: int = 3) -> np.ndarray:
     """Lowest natural frequencies [Hz] of the track + bridge (fixed DOFs removed)."""
     free = ~infra.fixed
-    K = infra.stiffness[free][:, free].tocsc()
-    M = infra.mass[free][:, free].tocsc()
-    lam = spla.eigsh(K, k=count, M=M, sigma=0.0, which="LM", return_eigenvectors=False)
-    return np.sqrt(np.sort(np.abs(lam))) / (2 * np.pi)
+    return lowest_frequencies_hz(infra.stiffness[free][:, free], infra.mass[free][:, free], count,
+                                 infra.dof_x_m[free])

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from .catalog import (
-    BridgeSpec, Support, TrackSpec, VehicleSpec, continuous, fixed_fixed, get_bridge, get_psd,
+    BridgeSpec, SprungMassSpec, Support, TrackSpec, VehicleSpec, continuous, fixed_fixed, get_bridge, get_psd,
     get_track, get_train, get_vehicle, simply_supported,
 )
 from .errors import ScenarioError, check_keys, require, unknown_name
@@ -73,7 +73,7 @@ class Geometry:
 class Scenario:
     """One crossing: train, speed, track (None = track-less), bridge, profile, mesh and solver."""
 
-    vehicles: tuple[VehicleSpec, ...]
+    vehicles: tuple[VehicleSpec | SprungMassSpec, ...]
     speed_m_s: float
     bridge: BridgeSpec
     track: TrackSpec | None
@@ -185,12 +185,19 @@ def _supports(value, length_m: float) -> tuple[Support, ...]:
 
 def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
     check_keys("scenario", data, _SECTIONS)
-    train = _table(data, "train", {"preset", "vehicles", "speed_km_h", "speed_m_s", "overrides"})
-    if ("preset" in train) == ("vehicles" in train):
-        raise ScenarioError("train: give exactly one of 'preset' (a convoy name) or 'vehicles' "
-                            "(a list of vehicle names)")
+    train = _table(data, "train", {"preset", "vehicles", "sprung_mass", "speed_km_h", "speed_m_s",
+                                   "overrides"})
+    given = [k for k in ("preset", "vehicles", "sprung_mass") if k in train]
+    if len(given) != 1:
+        raise ScenarioError("train: give exactly one of 'preset' (a convoy name), 'vehicles' "
+                            f"(a list of vehicle names) or 'sprung_mass' (a table); got {given}")
     if "preset" in train:
         vehicles = get_train(train["preset"])
+    elif "sprung_mass" in train:
+        sm = train["sprung_mass"]
+        require(isinstance(sm, dict), "train.sprung_mass", sm, "a table")
+        check_keys("train.sprung_mass", sm, _fields(SprungMassSpec))
+        vehicles = (SprungMassSpec(name="sprung_mass", **sm),)
     else:
         require(isinstance(train["vehicles"], list) and train["vehicles"], "train.vehicles",
                 train["vehicles"], "a non-empty list of vehicle names")
