@@ -126,7 +126,8 @@ def wheel_kinematics(infra: Infrastructure, train: Train, t_s: np.ndarray, profi
     lay = infra.layout
     v = train.speed_m_s
     x_front = lay.train_start_m + v * t_s
-    x_front[-1] = lay.train_end_m
+    if not compat or lay.train_end_m < lay.model_length_m:   # TTB-2D snaps only inside the rail
+        x_front[-1] = lay.train_end_m
     x = x_front[:, None] - train.wheel_offsets_m[None, :]
     beam = infra.running
     dofs, N = beam.probe(x, 0)
@@ -209,7 +210,8 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
     clock = time.perf_counter
     t_start = clock()
     lay = infra.layout
-    t_s = time_grid(lay.travel_m, train.speed_m_s, settings.max_frequency_hz, settings.dt_s)
+    t_s = time_grid(lay.travel_m, train.speed_m_s, settings.max_frequency_hz, settings.dt_s,
+                    settings.ttb2d_compat)
     dt = t_s[1] - t_s[0]
     gamma, beta = scheme(settings.newmark)
     nm = newmark_constants(gamma, beta, dt)

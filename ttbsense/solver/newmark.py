@@ -35,17 +35,34 @@ def newmark_constants(gamma: float, beta: float, dt_s: float) -> np.ndarray:
     ])
 
 
+def ttb2d_end_time(travel_m: float, speed_m_s: float, tol_s: float = 1e-6) -> float:
+    """TTB-2D's end time: a bisection for travel = v·t that stops within ~1e-6 s (B10)."""
+    t1, step = 0.0, 1.0
+    while True:
+        signs = np.sign(travel_m - speed_m_s * t1) + np.sign(travel_m - speed_m_s * (t1 + step))
+        if signs == 0:
+            if step > tol_s:
+                step /= 2
+            else:
+                return t1 + step / 2
+        elif signs == 1:
+            return t1 + step
+        else:
+            t1 += step
+
+
 def time_grid(travel_m: float, speed_m_s: float, max_frequency_hz: float,
-              dt_s: float | None = None) -> np.ndarray:
+              dt_s: float | None = None, ttb2d_compat: bool = False) -> np.ndarray:
     """Times of the crossing: n = ceil(2·f_max·T) + 1 equal steps over T = travel/speed.
 
     With ``dt_s`` given, it must resolve f_max (Δt ≤ 1/(2·f_max)); the step is then T/ceil(T/Δt).
+    ``ttb2d_compat`` takes T from TTB-2D's bisection (e.g. 3.9599995613 s instead of 3.96 s).
     """
     if not (speed_m_s > 0 and math.isfinite(speed_m_s)):
         raise ScenarioError(f"train.speed: got {speed_m_s} m/s; allowed: > 0")
     if not max_frequency_hz > 0:
         raise ScenarioError(f"solver.max_frequency_hz: got {max_frequency_hz}; allowed: > 0")
-    duration = travel_m / speed_m_s
+    duration = ttb2d_end_time(travel_m, speed_m_s) if ttb2d_compat else travel_m / speed_m_s
     if dt_s is None:
         steps = math.ceil(2 * max_frequency_hz * duration - 1e-9)
     else:
