@@ -1,0 +1,80 @@
+"""Command line: ``ttbsense run SCENARIO.toml`` and ``ttbsense catalog``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+
+from . import __version__
+from .atomic import write_text
+from .errors import ScenarioError
+
+log = logging.getLogger("ttbsense")
+
+
+def _run(args) -> int:
+    from .scenario import load_scenario
+    from .simulation import simulate
+
+    scenario = load_scenario(args.scenario)
+    result = simulate(scenario)
+    summary = result.summary()
+    if args.summary_json:
+        write_text(args.summary_json, json.dumps(summary, indent=2) + "\n")
+        log.info("summary written to %s", args.summary_json)
+    b = summary["bridge"]
+    lines = [
+        f"{scenario.name}: {summary['n_steps']} steps of {summary['dt_s'] * 1e3:.4g} ms, "
+        f"{summary['n_dofs']} DOFs, {summary['wall_time_s']:.3f} s",
+        f"  bridge: min displacement {b['disp_min_m'] * 1e3:.4f} mm at x = {b['disp_min_x_m']:.2f} m, "
+        f"max bending moment {b['bending_moment_max_Nm'] / 1e3:.1f} kN·m at x = "
+        f"{b['bending_moment_max_x_m']:.2f} m, max |acceleration| {b['accel_abs_max_m_s2']:.4f} m/s²",
+        f"  frequencies: bridge {', '.join(f'{f:.3f}' for f in b['frequencies_hz'])} Hz; "
+        f"track + bridge {', '.join(f'{f:.3f}' for f in summary['model_frequencies_hz'])} Hz",
+    ]
+    for v in summary["vehicles"][:3]:
+        lines.append(f"  {v['name']}: contact force {v['contact_force_min_N'] / 1e3:.2f} … "
+                     f"{v['contact_force_max_N'] / 1e3:.2f} kN, body |acc| max "
+                     f"{v['body_accel_abs_max_m_s2']:.4f} m/s²")
+    if summary["contact_lost"]:
+        lines.append("  WARNING: a wheel lost contact (tensile contact force)")
+    print("\n".join(lines))
+    return 0
+
+
+def _catalog(args) -> int:
+    from . import catalog
+
+    kinds = [args.kind] if args.kind else ["vehicles", "trains", "tracks", "bridges", "psds"]
+    for kind in kinds:
+        print(f"{kind}:")
+        for name in catalog.names(kind):
+            print(f"  {name}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="ttbsense", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"ttbsense {__version__}")
+    parser.add_argument("--log-level", default="WARNING", help="logging level (default WARNING)")
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="simulate one crossing of a scenario file")
+    run.add_argument("scenario", help="scenario TOML file")
+    run.add_argument("--summary-json", help="write the summary figures to this JSON file")
+    run.set_defaults(func=_run)
+    cat = sub.add_parser("catalog", help="list catalog names")
+    cat.add_argument("kind", nargs="?", help="vehicles, trains, tracks, bridges or psds")
+    cat.set_defaults(func=_catalog)
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=args.log_level.upper(), format="%(levelname)s %(name)s: %(message)s")
+    try:
+        return args.func(args)
+    except ScenarioError as err:
+        print(f"ttbsense: error: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
