@@ -53,15 +53,15 @@ FF_EXACT = FF_BETA_L**2 / (2 * math.pi * L**2) * math.sqrt(EI / MU)
 @pytest.mark.parametrize("supports, exact", [("simply_supported", SS_EXACT), ("fixed_fixed", FF_EXACT)])
 def test_frequency_convergence_in_element_size(supports, exact):
     """Hermite beam + consistent mass: f_n error ~ h⁴. Rate of modes 1–3 in [3.5, 4.5] over
-    4…16 elements; relative error at 16 elements ≤ 2e-4 (each mode)."""
-    n_el = np.array([4, 6, 8, 12, 16])
+    6…24 elements; relative error at 24 elements ≤ 1e-4 (each mode)."""
+    n_el = np.array([6, 8, 12, 16, 24])
     f = np.array([build(beam_scenario(n_el=n, supports=supports)).infrastructure.bridge_frequencies_hz[:3]
                   for n in n_el])
     err = np.abs(f / exact - 1)                     # (n_meshes, 3)
     for mode in range(3):
         slope = rate(L / n_el, err[:, mode])
         assert 3.5 <= slope <= 4.5, (supports, mode + 1, slope, err[:, mode])
-        assert err[-1, mode] <= 2e-4
+        assert err[-1, mode] <= 1e-4
 
 
 def test_static_section_deflection_convergence_in_element_size():

@@ -19,22 +19,24 @@ from .solver.kernels import compliance_rows
 
 @numba.njit(cache=True)
 def _moment_and_shear(a, EI, w, theta, moment, shear):
-    n_el, nt = a.shape[0], w.shape[1]
-    moment[:] = 0.0
-    shear[:] = 0.0
-    for e in range(n_el):
-        ka, kb, kc = 6 * EI[e] / a[e] ** 2, 2 * EI[e] / a[e], 12 * EI[e] / a[e] ** 3
-        wl = 1.0 if e == 0 else 0.5           # nodal averaging of the two element end values
-        wr = 1.0 if e == n_el - 1 else 0.5
-        for t in range(nt):
-            dw = w[e + 1, t] - w[e, t]
-            t1 = theta[e, t]
-            t2 = theta[e + 1, t]
-            moment[e, t] += wl * (ka * dw - kb * (2 * t1 + t2))
-            moment[e + 1, t] += wr * (-ka * dw + kb * (t1 + 2 * t2))
+    # w, theta, moment, shear: (nt, n_nodes), contiguous along the beam.
+    nt, n_el = w.shape[0], a.shape[0]
+    for t in range(nt):
+        for i in range(n_el + 1):
+            moment[t, i] = 0.0
+            shear[t, i] = 0.0
+        for e in range(n_el):
+            ka, kb, kc = 6 * EI[e] / a[e] ** 2, 2 * EI[e] / a[e], 12 * EI[e] / a[e] ** 3
+            wl = 1.0 if e == 0 else 0.5           # nodal averaging of the two element end values
+            wr = 1.0 if e == n_el - 1 else 0.5
+            dw = w[t, e + 1] - w[t, e]
+            t1 = theta[t, e]
+            t2 = theta[t, e + 1]
+            moment[t, e] += wl * (ka * dw - kb * (2 * t1 + t2))
+            moment[t, e + 1] += wr * (-ka * dw + kb * (t1 + 2 * t2))
             v = -kc * dw + ka * (t1 + t2)
-            shear[e, t] += wl * v
-            shear[e + 1, t] += wr * v
+            shear[t, e] += wl * v
+            shear[t, e + 1] += wr * v
 
 
 def moment_and_shear(beam: Beam, w: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -42,13 +44,13 @@ def moment_and_shear(beam: Beam, w: np.ndarray, theta: np.ndarray) -> tuple[np.n
 
     With Δw = w₂ − w₁ per element of length a: end moments EI·(6Δw/a² − (4θ₁ + 2θ₂)/a) and
     EI·(−6Δw/a² + (2θ₁ + 4θ₂)/a); shear EI·w''' = EI·(−12Δw/a³ + 6(θ₁ + θ₂)/a²); interior nodes
-    take the mean of their two elements.
+    take the mean of their two elements. Returned as (n_nodes, nt) views of step-major arrays.
     """
-    moment = np.empty(w.shape)
-    shear = np.empty(w.shape)
-    _moment_and_shear(beam.element_length_m, beam.EI_Nm2, np.ascontiguousarray(w),
-                      np.ascontiguousarray(theta), moment, shear)
-    return moment, shear
+    wt, tt = np.ascontiguousarray(w.T), np.ascontiguousarray(theta.T)
+    moment = np.empty(wt.shape)
+    shear = np.empty(wt.shape)
+    _moment_and_shear(beam.element_length_m, beam.EI_Nm2, wt, tt, moment, shear)
+    return moment.T, shear.T
 
 
 def quasi_static_bridge(infra: Infrastructure, dofs: np.ndarray, N: np.ndarray,
@@ -67,7 +69,7 @@ def quasi_static_bridge(infra: Infrastructure, dofs: np.ndarray, N: np.ndarray,
     steps = np.broadcast_to(np.arange(nt)[:, None, None], dofs.shape)
     load = sp.csr_matrix(((N * loads_N[None, :, None]).ravel(), (steps.ravel(), dofs.ravel())),
                          shape=(nt, infra.n_dofs))
-    out = np.ascontiguousarray((load @ influence.T).T)     # (n_bridge_dofs, nt)
+    out = (load @ influence.T).T                            # (n_bridge_dofs, nt) view
     nb = infra.bridge.n_nodes
     return out[:nb], out[nb:]
 

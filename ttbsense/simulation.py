@@ -72,10 +72,13 @@ def simulate(scenario: Scenario) -> Result:
     """Run one crossing and post-process every output."""
     start = time.perf_counter()
     model = build(scenario)
+    built = time.perf_counter()
     infra = model.infrastructure
     record = np.concatenate([infra.bridge.dof_w, infra.bridge.dof_theta])
     raw = integrate_crossing(infra, model.train, model.profile, scenario.solver, record)
+    solved = time.perf_counter()
     result = _package(model, raw, start)
+    result.timings_s.update(build=built - start, postprocess=time.perf_counter() - solved)
     log.info("%s: %d steps in %.3f s", scenario.name, result.n_steps, result.wall_time_s)
     return result
 
@@ -84,22 +87,22 @@ def _package(model: Model, raw: RawResponse, start: float) -> Result:
     infra = model.infrastructure
     beam = infra.bridge
     nb = beam.n_nodes
-    w, th = raw.u[:nb], raw.u[nb:]
+    w, th = raw.u[:, :nb].T, raw.u[:, nb:].T
     bm, shear = moment_and_shear(beam, w, th)
     sw, sth = quasi_static_bridge(infra, raw.wheels.dofs, raw.wheels.N, raw.static_wheel_load_N)
     sbm, sshear = moment_and_shear(beam, sw, sth)
     x0 = model.layout.bridge_start_m
     bridge = BridgeResponse(
-        x_m=beam.node_x_m - x0, disp_m=w, rotation_rad=th, vel_m_s=raw.v[:nb],
-        accel_m_s2=raw.a[:nb], bending_moment_Nm=bm, shear_N=shear, static_disp_m=sw,
+        x_m=beam.node_x_m - x0, disp_m=w, rotation_rad=th, vel_m_s=raw.v[:, :nb].T,
+        accel_m_s2=raw.a[:, :nb].T, bending_moment_Nm=bm, shear_N=shear, static_disp_m=sw,
         static_bending_moment_Nm=sbm, static_shear_N=sshear,
         frequencies_hz=infra.bridge_frequencies_hz)
     sections = tuple(
         SectionResponse(
             x_m=x, disp_m=hermite_at(beam, x + x0, w, th),
             static_disp_m=hermite_at(beam, x + x0, sw, sth),
-            vel_m_s=hermite_at(beam, x + x0, raw.v[:nb], raw.v[nb:]),
-            accel_m_s2=hermite_at(beam, x + x0, raw.a[:nb], raw.a[nb:]),
+            vel_m_s=hermite_at(beam, x + x0, raw.v[:, :nb].T, raw.v[:, nb:].T),
+            accel_m_s2=hermite_at(beam, x + x0, raw.a[:, :nb].T, raw.a[:, nb:].T),
             bending_moment_Nm=linear_at(bridge.x_m, x, bm),
             static_bending_moment_Nm=linear_at(bridge.x_m, x, sbm),
             shear_N=linear_at(bridge.x_m, x, shear), static_shear_N=linear_at(bridge.x_m, x, sshear))

@@ -22,8 +22,8 @@ UNROLLED = 8  # bandwidths up to this use the register-rotating solve
 class BandedCholesky:
     """A = P·L·Lᵀ·Pᵀ with L banded; ``perm[k]`` is the original index of permuted DOF k.
 
-    ``rows[j + K, k] = L[j, j−k]`` and ``cols[j + K, k] = L[j+k, j]`` for k = 1…K (zero padded),
-    with K = max(kd, UNROLLED).
+    ``rows[j + K, k] = L[j, j−k]/L[j, j]`` and ``cols[j + K, k] = L[j+k, j]/L[j, j]`` for
+    k = 1…K (zero padded), with K = max(kd, UNROLLED); ``inv_diag[j] = 1/L[j, j]``.
     """
 
     perm: np.ndarray
@@ -81,31 +81,33 @@ def factorize(A: sp.spmatrix, perm: np.ndarray | None = None) -> BandedCholesky:
     rows = np.zeros((n + K, K + 1))
     cols = np.zeros((n + K, K + 1))
     j = np.arange(n)
+    inv_diag = 1.0 / c[0]
     for k in range(1, kd + 1):
-        rows[j[k:] + K, k] = c[k, : n - k]     # L[j, j-k] = c[k, j-k]
-        cols[j[: n - k] + K, k] = c[k, : n - k]  # L[j+k, j] = c[k, j]
+        rows[j[k:] + K, k] = c[k, : n - k] * inv_diag[k:]      # L[j, j-k] / L[j, j]
+        cols[j[: n - k] + K, k] = c[k, : n - k] * inv_diag[: n - k]  # L[j+k, j] / L[j, j]
     inverse = np.empty_like(perm)
     inverse[perm] = np.arange(n)
-    return BandedCholesky(perm, inverse, kd, rows, cols, 1.0 / c[0], c)
+    return BandedCholesky(perm, inverse, kd, rows, cols, inv_diag, c)
 
 
 @numba.njit(cache=True, fastmath=True)
 def _solve_unrolled(rows, cols, inv_diag, b, work):
-    # Forward L y = b then backward Lᵀ x = y, keeping the last 8 unknowns in registers.
+    # Forward L y = b then backward Lᵀ x = y, keeping the last 8 unknowns in registers; rows and
+    # cols are pre-scaled by 1/L[j, j], so each unknown waits on its neighbour through one FMA.
     n = b.shape[0]
     K = rows.shape[1] - 1
     y1 = y2 = y3 = y4 = y5 = y6 = y7 = y8 = 0.0
     for j in range(n):
         r = rows[j + K]
         t = (r[8] * y8 + r[7] * y7) + (r[6] * y6 + r[5] * y5) + (r[4] * y4 + r[3] * y3) + r[2] * y2
-        yj = (b[j] - t - r[1] * y1) * inv_diag[j]
+        yj = (b[j] * inv_diag[j] - t) - r[1] * y1
         y8, y7, y6, y5, y4, y3, y2, y1 = y7, y6, y5, y4, y3, y2, y1, yj
         work[j] = yj
     y1 = y2 = y3 = y4 = y5 = y6 = y7 = y8 = 0.0
     for j in range(n - 1, -1, -1):
         c = cols[j + K]
         t = (c[8] * y8 + c[7] * y7) + (c[6] * y6 + c[5] * y5) + (c[4] * y4 + c[3] * y3) + c[2] * y2
-        yj = (work[j] - t - c[1] * y1) * inv_diag[j]
+        yj = (work[j] * inv_diag[j] - t) - c[1] * y1
         y8, y7, y6, y5, y4, y3, y2, y1 = y7, y6, y5, y4, y3, y2, y1, yj
         b[j] = yj
 
@@ -115,15 +117,15 @@ def _solve_generic(rows, cols, inv_diag, b, work):
     n = b.shape[0]
     K = rows.shape[1] - 1
     for j in range(n):
-        s = b[j]
+        s = b[j] * inv_diag[j]
         for k in range(1, min(K, j) + 1):
             s -= rows[j + K, k] * work[j - k]
-        work[j] = s * inv_diag[j]
+        work[j] = s
     for j in range(n - 1, -1, -1):
-        s = work[j]
+        s = work[j] * inv_diag[j]
         for k in range(1, min(K, n - 1 - j) + 1):
             s -= cols[j + K, k] * b[j + k]
-        b[j] = s * inv_diag[j]
+        b[j] = s
 
 
 @numba.njit(cache=True)
@@ -144,22 +146,22 @@ def band_solve_multi(rows, cols, inv_diag, B):
     for j in range(n):
         r = rows[j + K]
         bj = B[j]
+        d = inv_diag[j]
+        for c in range(m):
+            bj[c] *= d
         for k in range(1, min(K, j) + 1):
             rk = r[k]
             bk = B[j - k]
             for c in range(m):
                 bj[c] -= rk * bk[c]
-        d = inv_diag[j]
-        for c in range(m):
-            bj[c] *= d
     for j in range(n - 1, -1, -1):
         cl = cols[j + K]
         bj = B[j]
+        d = inv_diag[j]
+        for c in range(m):
+            bj[c] *= d
         for k in range(1, min(K, n - 1 - j) + 1):
             ck = cl[k]
             bk = B[j + k]
             for c in range(m):
                 bj[c] -= ck * bk[c]
-        d = inv_diag[j]
-        for c in range(m):
-            bj[c] *= d

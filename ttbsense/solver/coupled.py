@@ -103,7 +103,7 @@ class RawResponse:
     x_front_m: np.ndarray
     wheels: Wheels
     record_dofs: np.ndarray              # infrastructure DOFs recorded (natural numbering)
-    u: np.ndarray                        # (n_rec, nt)
+    u: np.ndarray                        # (nt, n_rec)
     v: np.ndarray
     a: np.ndarray
     q: np.ndarray                        # (nt, nq) all vehicle DOFs
@@ -247,8 +247,7 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
     if settings.interaction:
         cols = inv[run_dofs]
         zc = compliance_rows(fac.rows, fac.cols, fac.inv_diag, cols)
-        z_run = np.ascontiguousarray(zc[:, cols])
-        S = schur_matrices(z_run, run_local[wheels.dofs], wheels.N, W, E, kappa, H)
+        S = schur_matrices(zc, run_local[wheels.dofs], dofs_p, wheels.N, W, E, kappa, H)
         s_inv = np.linalg.inv(S)
         use_z = nw <= Z_CORRECTION_MAX_WHEELS and zc.nbytes <= Z_CORRECTION_MAX_BYTES
         if use_z:
@@ -281,7 +280,7 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
              ", ".join(f"{k} {v * 1e3:.1f} ms" for k, v in timings.items()))
     return RawResponse(
         t_s=t_s, x_front_m=x_front, wheels=wheels, record_dofs=rec,
-        u=out["u"].T.copy(), v=out["v"].T.copy(), a=out["a"].T.copy(), q=outq["q"], qd=outq["qd"], qdd=outq["qdd"],
+        u=out["u"], v=out["v"], a=out["a"], q=outq["q"], qd=outq["qd"], qdd=outq["qdd"],
         wheel_disp_m=outw["z"], wheel_vel_m_s=outw["zd"], wheel_accel_m_s2=outw["zdd"],
         contact_force_N=outw["F"], static_wheel_load_N=loads, dt_s=dt,
         n_dofs=infra.n_dofs + train.n_dofs, bandwidth=fac.bandwidth, timings_s=timings,

@@ -21,8 +21,11 @@ from .banded import band_solve, band_solve_multi
 
 
 @numba.njit(cache=True)
-def schur_matrices(z_run, run_dofs, N0, W, E, kappa, H):
-    """S(t) = I + WᵀZP − diag(κ)·H·EᵀZP for every step; shapes (nt, nw, nw)."""
+def schur_matrices(z_rows, row_of, col_of, N0, W, E, kappa, H):
+    """S(t) = I + WᵀZP − diag(κ)·H·EᵀZP for every step; shapes (nt, nw, nw).
+
+    Z entries come from ``z_rows[row_of[dof], col_of[dof]]`` (A₀⁻¹ columns stored as rows).
+    """
     nt, nw, _ = N0.shape
     S = np.zeros((nt, nw, nw))
     Gw = np.zeros((nw, nw))
@@ -35,7 +38,7 @@ def schur_matrices(z_run, run_dofs, N0, W, E, kappa, H):
                 for a in range(4):
                     za = 0.0
                     for b in range(4):
-                        za += z_run[run_dofs[n, i, a], run_dofs[n, j, b]] * N0[n, j, b]
+                        za += z_rows[row_of[n, i, a], col_of[n, j, b]] * N0[n, j, b]
                     gw += W[n, i, a] * za
                     ge += E[n, i, a] * za
                 Gw[i, j] = gw
@@ -132,7 +135,7 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
     a = np.zeros(n)
     qd = np.zeros(nq)
     qdd = np.zeros(nq)
-    K = (m_band.shape[1] - 1) // 2
+    K = (m_band.shape[0] - 1) // 2
     Ah_pad = np.zeros(n + 2 * K)
     Bh_pad = np.zeros(n + 2 * K)
     Ah = Ah_pad[K:K + n]
@@ -254,24 +257,27 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
 
 
 @numba.njit(cache=True, fastmath=True)
-def _band_matvec(m_band, c_band, x_pad, y_pad, out):
-    """out = M·x + C·y with full-band storage m_band[i, K + k] = M[i, i + k], padded vectors."""
-    n, w = m_band.shape
+def _band_matvec(m_diags, c_diags, x_pad, y_pad, out):
+    """out = M·x + C·y with diagonal-major storage m_diags[K + k, i] = M[i, i + k] and vectors
+    padded by K zeros at both ends (one vectorised pass per diagonal)."""
+    w, n = m_diags.shape
     for i in range(n):
-        acc = 0.0
-        for k in range(w):
-            acc += m_band[i, k] * x_pad[i + k] + c_band[i, k] * y_pad[i + k]
-        out[i] = acc
+        out[i] = 0.0
+    for k in range(w):
+        mk = m_diags[k]
+        ck = c_diags[k]
+        for i in range(n):
+            out[i] += mk[i] * x_pad[i + k] + ck[i] * y_pad[i + k]
 
 
 def full_band(A, perm, K: int) -> np.ndarray:
-    """(n, 2K+1) full-band storage of A in the permuted ordering: band[i, K + k] = A[i, i+k]."""
+    """(2K+1, n) diagonal-major storage of A in the permuted ordering: band[K + k, i] = A[i, i+k]."""
     import scipy.sparse as sp
 
     P = sp.csr_matrix(A)[perm][:, perm].tocoo()
     off = P.col - P.row
     if P.nnz and np.abs(off).max() > K:
         raise ValueError(f"matrix bandwidth {np.abs(off).max()} exceeds {K}")
-    band = np.zeros((A.shape[0], 2 * K + 1))
-    np.add.at(band, (P.row, off + K), P.data)
+    band = np.zeros((2 * K + 1, A.shape[0]))
+    np.add.at(band, (off + K, P.row), P.data)
     return band

@@ -1,0 +1,77 @@
+"""Solver benchmark: prints build, solve and post-processing times, steps/s and DOFs.
+
+    python tests/benchmarks/bench_solver.py [--repeat 3] [--baseline-steps 150]
+
+Cases: the TTB-2D illustrative example and the 8-car ICE3 at 300 km/h. The baseline is the
+TTB-2D way (`ttbsense.solver.reference`: the whole coupled system assembled and LU-factorised at
+every step), timed over the first steps of the TTB-2D example and scaled to the full run.
+TTB-2D itself takes 20–35 s for the example in Octave on this kind of machine (B00 24.9 s).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+from pathlib import Path
+
+from ttbsense.scenario import load_scenario
+from ttbsense.simulation import build, simulate
+from ttbsense.solver.reference import simulate_reference
+
+SCENARIOS = Path(__file__).parents[2] / "scenarios"
+CASES = {"TTB-2D example": "ttb2d_example.toml", "ICE3 8 cars, 300 km/h": "ice3_300kmh.toml"}
+
+
+def bench_case(label: str, file: str, repeat: int) -> dict:
+    scenario = load_scenario(SCENARIOS / file)
+    t0 = time.perf_counter()
+    first = simulate(scenario)                      # loads (or compiles) the numba kernels
+    first_s = time.perf_counter() - t0
+    runs = [simulate(scenario) for _ in range(repeat)]
+    best = min(runs, key=lambda r: r.wall_time_s)
+    t = best.timings_s
+    solve = t["setup"] + t["factorize"] + t["schur"] + t["integrate"]
+    print(f"\n{label} ({file})")
+    print(f"  DOFs {best.n_dofs}, steps {best.n_steps}, dt {best.dt_s * 1e3:.4f} ms")
+    print(f"  end-to-end {best.wall_time_s:.3f} s (best of {repeat}; first run in this process "
+          f"{first_s:.3f} s incl. loading the compiled kernels)")
+    print(f"    build model        {t['build'] * 1e3:8.1f} ms")
+    print(f"    initial state etc. {t['setup'] * 1e3:8.1f} ms")
+    print(f"    factorise          {t['factorize'] * 1e3:8.1f} ms")
+    print(f"    Schur precompute   {t['schur'] * 1e3:8.1f} ms")
+    print(f"    time stepping      {t['integrate'] * 1e3:8.1f} ms  "
+          f"({best.n_steps / t['integrate']:,.0f} steps/s, {t['integrate'] / best.n_steps * 1e6:.1f} µs/step)")
+    print(f"    post-processing    {t['postprocess'] * 1e3:8.1f} ms")
+    print(f"  solve total {solve:.3f} s")
+    del first
+    return {"scenario": scenario, "wall": best.wall_time_s, "steps": best.n_steps}
+
+
+def bench_baseline(case: dict, steps: int) -> None:
+    scenario = case["scenario"]
+    model = build(scenario)
+    t0 = time.perf_counter()
+    simulate_reference(model.infrastructure, model.train, model.profile, scenario.solver, steps=steps)
+    per_step = (time.perf_counter() - t0) / (steps - 1)
+    full = per_step * (case["steps"] - 1)
+    print(f"\nBaseline (assemble + sparse LU every step, as TTB-2D): {per_step * 1e3:.2f} ms/step "
+          f"over {steps} steps -> {full:.1f} s for the full TTB-2D example")
+    print(f"  speed-up of ttbsense end-to-end over the baseline: {full / case['wall']:.0f}x; "
+          f"over TTB-2D in Octave (24.9 s): {24.9 / case['wall']:.0f}x")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--baseline-steps", type=int, default=150)
+    args = parser.parse_args()
+    print(f"ttbsense solver benchmark on {platform.processor() or platform.machine()}, "
+          f"{os.cpu_count()} cores, Python {platform.python_version()}")
+    results = {label: bench_case(label, file, args.repeat) for label, file in CASES.items()}
+    bench_baseline(results["TTB-2D example"], args.baseline_steps)
+
+
+if __name__ == "__main__":
+    main()
