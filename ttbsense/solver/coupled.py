@@ -25,6 +25,7 @@ from .newmark import newmark_constants, scheme, time_grid
 
 log = logging.getLogger(__name__)
 
+DIVERGENCE_FACTOR = 1e3               # |contact force| beyond this × the static load = diverged
 Z_CORRECTION_MAX_BYTES = 64 * 2**20   # keep A₀⁻¹ columns in memory below this size
 Z_CORRECTION_MAX_WHEELS = 12          # beyond this a second solve is cheaper than the columns
 
@@ -274,6 +275,7 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
               u, q, inv[rec], out["u"], out["v"], out["a"], outq["q"], outq["qd"], outq["qdd"],
               outw["z"], outw["zd"], outw["zdd"], outw["F"])
     t_end = clock()
+    _check_divergence(outw["F"], loads, t_s, settings)
     timings = {"setup": t_setup - t_start, "factorize": t_factor - t_setup,
                "schur": t_schur - t_factor, "integrate": t_end - t_schur}
     log.info("crossing: %d steps, %d DOFs, kd=%d, %s", nt, infra.n_dofs + train.n_dofs, fac.bandwidth,
@@ -286,3 +288,20 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
         n_dofs=infra.n_dofs + train.n_dofs, bandwidth=fac.bandwidth, timings_s=timings,
     )
 
+
+
+class SolverDivergenceError(RuntimeError):
+    """The time integration blew up (non-finite or absurd contact forces)."""
+
+
+def _check_divergence(force: np.ndarray, loads: np.ndarray, t_s: np.ndarray,
+                      settings: SolverSettings) -> None:
+    limit = DIVERGENCE_FACTOR * np.abs(loads).max()
+    bad = ~np.isfinite(force) | (np.abs(force) > limit)
+    if bad.any():
+        step = int(np.argmax(bad.any(axis=1)))
+        raise SolverDivergenceError(
+            f"solver: the response diverged at t = {t_s[step]:.4f} s (step {step}): contact force "
+            f"beyond {DIVERGENCE_FACTOR:g} x the static wheel load. The moving wheel-rail coupling "
+            f"of a very stiff track is not stable with solver.newmark = {settings.newmark!r} at "
+            f"dt = {t_s[1] - t_s[0]:.3g} s; use solver.newmark = 'damped' or a smaller solver.dt_s.")

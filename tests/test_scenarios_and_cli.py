@@ -1,0 +1,73 @@
+"""Every shipped scenario loads and runs; the CLI writes the summary JSON the issue specifies."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ttbsense.cli import main
+from ttbsense.scenario import Scenario, load_scenario
+from ttbsense.simulation import simulate
+
+SCENARIOS = sorted((Path(__file__).parents[1] / "scenarios").glob("*.toml"))
+SUMMARY_KEYS = {"n_steps", "dt_s", "n_dofs", "wall_time_s", "bridge", "model_frequencies_hz",
+                "sections", "vehicles"}
+BRIDGE_KEYS = {"disp_min_m", "disp_min_x_m", "bending_moment_max_Nm", "bending_moment_max_x_m",
+               "accel_abs_max_m_s2", "shear_max_N", "shear_min_N", "frequencies_hz"}
+SECTION_KEYS = {"x_m", "disp_min_m", "static_disp_min_m", "bending_moment_max_Nm",
+                "static_bending_moment_max_Nm", "accel_abs_max_m_s2"}
+VEHICLE_KEYS = {"contact_force_min_N", "contact_force_max_N", "body_accel_abs_max_m_s2", "frequencies_hz"}
+
+
+@pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
+def test_shipped_scenario_runs(path):
+    sc = load_scenario(path)
+    r = simulate(sc)
+    assert np.isfinite(r.bridge.disp_m).all()
+    assert r.bridge.disp_m.min() < 0                         # the train pushes the bridge down
+    assert len(r.sections) == len(sc.sections_m)
+    for v in r.vehicles:
+        np.testing.assert_allclose(v.contact_force_N.mean(), v.static_wheel_load_N.mean(), rtol=0.05)
+
+
+def test_cli_run_writes_summary(tmp_path, capsys):
+    out = tmp_path / "summary.json"
+    assert main(["run", str(SCENARIOS[0].parent / "ttb2d_example.toml"), "--summary-json", str(out)]) == 0
+    s = json.loads(out.read_text())
+    assert SUMMARY_KEYS <= s.keys() and BRIDGE_KEYS <= s["bridge"].keys()
+    assert SECTION_KEYS <= s["sections"][0].keys() and VEHICLE_KEYS <= s["vehicles"][0].keys()
+    assert len(s["bridge"]["frequencies_hz"]) == 3 and len(s["model_frequencies_hz"]) == 3
+    assert s["n_steps"] == 3961 and s["n_dofs"] == 1918
+    assert -0.6e-3 < s["bridge"]["disp_min_m"] < -0.5e-3
+    assert "ttb2d_example" in capsys.readouterr().out
+
+
+def test_cli_reports_bad_input(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[train]\npreset = "Manchestr_x1"\nspeed_km_h = 100\n')
+    assert main(["run", str(bad)]) == 2
+    assert "Did you mean 'Manchester_x1'" in capsys.readouterr().err
+
+
+def test_cli_catalog(capsys):
+    assert main(["catalog", "trains"]) == 0
+    assert "ICE3_8car" in capsys.readouterr().out
+
+
+def test_loss_of_contact_is_flagged(tmp_path):
+    """A 20 mm dip, 1 m long, at 200 km/h unloads the wheels: tension is flagged, not hidden."""
+    x = np.arange(0, 200, 0.01)
+    r = -0.02 * np.exp(-(((x - 40.0) / 0.25) ** 2))
+    profile = tmp_path / "dip.csv"
+    np.savetxt(profile, np.column_stack([x, r]), delimiter=",", header="x_m,r_m", comments="")
+    sc = Scenario.from_dict({"train": {"preset": "Manchester_x1", "speed_km_h": 200},
+                             "irregularity": {"file": str(profile)},
+                             "bridge": {"length_m": 20}})
+    res = simulate(sc)
+    assert res.contact_lost and res.summary()["contact_lost"]
+    assert res.vehicles[0].contact_force_N.min() < 0
+    smooth = simulate(sc.with_(irregularity=type(sc.irregularity)()))
+    assert not smooth.contact_lost
