@@ -60,7 +60,7 @@ def test_cli_catalog(capsys):
 def test_loss_of_contact_is_flagged(tmp_path):
     """A 20 mm dip, 1 m long, at 200 km/h unloads the wheels: tension is flagged, not hidden."""
     x = np.arange(0, 200, 0.01)
-    r = -0.02 * np.exp(-(((x - 40.0) / 0.25) ** 2))
+    r = -0.02 * np.exp(-np.minimum(((x - 40.0) / 0.25) ** 2, 50.0))
     profile = tmp_path / "dip.csv"
     np.savetxt(profile, np.column_stack([x, r]), delimiter=",", header="x_m,r_m", comments="")
     sc = Scenario.from_dict({"train": {"preset": "Manchester_x1", "speed_km_h": 200},
