@@ -21,22 +21,27 @@ from .solver.kernels import compliance_rows
 def _moment_and_shear(a, EI, w, theta, moment, shear):
     # w, theta, moment, shear: (nt, n_nodes), contiguous along the beam.
     nt, n_el = w.shape[0], a.shape[0]
+    ka = 6 * EI / a**2
+    kb = 2 * EI / a
+    kc = 12 * EI / a**3
+    half = np.full(n_el, 0.5)
+    wl = half.copy()                              # nodal averaging of the two element end values
+    wr = half.copy()
+    wl[0] = 1.0
+    wr[-1] = 1.0
     for t in range(nt):
         for i in range(n_el + 1):
             moment[t, i] = 0.0
             shear[t, i] = 0.0
         for e in range(n_el):
-            ka, kb, kc = 6 * EI[e] / a[e] ** 2, 2 * EI[e] / a[e], 12 * EI[e] / a[e] ** 3
-            wl = 1.0 if e == 0 else 0.5           # nodal averaging of the two element end values
-            wr = 1.0 if e == n_el - 1 else 0.5
             dw = w[t, e + 1] - w[t, e]
             t1 = theta[t, e]
             t2 = theta[t, e + 1]
-            moment[t, e] += wl * (ka * dw - kb * (2 * t1 + t2))
-            moment[t, e + 1] += wr * (-ka * dw + kb * (t1 + 2 * t2))
-            v = -kc * dw + ka * (t1 + t2)
-            shear[t, e] += wl * v
-            shear[t, e + 1] += wr * v
+            moment[t, e] += wl[e] * (ka[e] * dw - kb[e] * (2 * t1 + t2))
+            moment[t, e + 1] += wr[e] * (-ka[e] * dw + kb[e] * (t1 + 2 * t2))
+            v = -kc[e] * dw + ka[e] * (t1 + t2)
+            shear[t, e] += wl[e] * v
+            shear[t, e + 1] += wr[e] * v
 
 
 def moment_and_shear(beam: Beam, w: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
