@@ -19,6 +19,7 @@ import scipy.sparse.linalg as spla
 
 from .catalog.bridges import BridgeSpec
 from .catalog.tracks import TrackSpec
+from .damage import SupportChange, breakpoints, refine, section_properties
 from .errors import ScenarioError
 from .fe.assembly import Triplets, constrain, rayleigh_coefficients
 from .fe.beam import Beam
@@ -63,14 +64,15 @@ class Infrastructure:
         return self.mass.shape[0]
 
 
-def _beam(name: str, x: np.ndarray, EI: float, mu: float, first_dof: int) -> Beam:
+def _beam(name: str, x: np.ndarray, EI, mu, first_dof: int) -> Beam:
     n = len(x)
     n_el = n - 1
+    EI = np.asarray(EI, float)
     return Beam(
         name=name,
         node_x_m=x,
-        EI_Nm2=np.full(n_el, float(EI)),
-        mass_kg_m=np.full(n_el, float(mu)),
+        EI_Nm2=EI if EI.ndim == 2 else np.full(n_el, float(EI)),
+        mass_kg_m=np.broadcast_to(np.asarray(mu, float), (n_el,)).copy(),
         dof_w=first_dof + 2 * np.arange(n),
         dof_theta=first_dof + 2 * np.arange(n) + 1,
     )
@@ -84,17 +86,30 @@ def _beam_matrices(beam: Beam, n: int) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     return K.tocsr(), M.tocsr()
 
 
-def _place_supports(bridge: BridgeSpec, beam: Beam, x0: float) -> tuple[SupportNode, ...]:
+def _place_supports(bridge: BridgeSpec, beam: Beam, x0: float, damages=()) -> tuple[SupportNode, ...]:
     local = beam.node_x_m - x0
+    changes = [d for d in damages if isinstance(d, SupportChange)]
     out = []
     for i, s in enumerate(bridge.supports):  # positions were validated by BridgeSpec
         node = int(np.argmin(np.abs(local - s.x_m)))
         if abs(local[node] - s.x_m) > 1e-6:
             log.info("support %d moved from x = %.4f m to the nearest node at %.4f m",
                      i, s.x_m, local[node])
-        out.append(SupportNode(float(local[node]), s.x_m, node, s.vertical_stiffness_N_m,
-                               s.rotational_stiffness_Nm_rad))
+        kv, kr = s.vertical_stiffness_N_m, s.rotational_stiffness_Nm_rad
+        for j, d in enumerate(changes):
+            if d.support == i:
+                kv = d.apply(kv, "vertical", f"bridge.damage[{j}]")
+                kr = d.apply(kr, "rotational", f"bridge.damage[{j}]")
+        out.append(SupportNode(float(local[node]), s.x_m, node, kv, kr))
     return tuple(out)
+
+
+def _nodes_at(x_nodes: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Indices of the nodes at positions x (each must be a node)."""
+    idx = np.clip(np.searchsorted(x_nodes, x - 1e-6), 0, len(x_nodes) - 1)
+    if np.abs(x_nodes[idx] - x).max(initial=0) > 1e-6:
+        raise RuntimeError("bridge mesh lacks a node under a sleeper")
+    return idx
 
 
 def _support_terms(supports, beam: Beam, n: int) -> tuple[np.ndarray, Triplets]:
@@ -131,15 +146,21 @@ def beam_frequencies_hz(K: sp.spmatrix, M: sp.spmatrix, fixed: np.ndarray, count
     return np.sqrt(np.clip(np.sort(lam), 0, None)) / (2 * np.pi)
 
 
-def build_infrastructure(layout: Layout, bridge: BridgeSpec, track: TrackSpec | None) -> Infrastructure:
-    """Assemble the track + bridge model for a layout (track=None: wheels run on the bridge)."""
+def build_infrastructure(layout: Layout, bridge: BridgeSpec, track: TrackSpec | None,
+                         damages: tuple = ()) -> Infrastructure:
+    """Assemble the track + bridge model for a layout (track=None: wheels run on the bridge).
+
+    The bridge mesh is the uniform grid of the layout plus nodes at every damage breakpoint.
+    """
+    L = layout.bridge_length_m
     n_el_b = layout.bridge_elements
-    x_bridge = layout.bridge_start_m + np.arange(n_el_b + 1) * (layout.bridge_length_m / n_el_b)
-    return _assemble(layout, bridge, track, x_bridge)
+    local = refine(np.arange(n_el_b + 1) * (L / n_el_b), breakpoints(damages, L))
+    EI, mu = section_properties(local, bridge.EI_Nm2, bridge.mass_kg_m, damages)
+    return _assemble(layout, bridge, track, layout.bridge_start_m + local, EI, mu, damages)
 
 
 def _assemble(layout: Layout, bridge_spec: BridgeSpec, track: TrackSpec | None,
-              x_bridge: np.ndarray) -> Infrastructure:
+              x_bridge: np.ndarray, bridge_EI, bridge_mu, damages) -> Infrastructure:
     has_track = track is not None
     if has_track:
         s = layout.sleeper_spacing_m
@@ -159,11 +180,11 @@ def _assemble(layout: Layout, bridge_spec: BridgeSpec, track: TrackSpec | None,
         n_sl = n_app = n_on = n_aft = 0
         sleeper_dofs = app_ballast = np.zeros(0, int)
         first_bridge = 0
-    bridge = _beam("bridge", x_bridge, bridge_spec.EI_Nm2, bridge_spec.mass_kg_m, first_bridge)
+    bridge = _beam("bridge", x_bridge, bridge_EI, bridge_mu, first_bridge)
     aft_ballast = first_bridge + 2 * bridge.n_nodes + np.arange(n_aft)
     n = first_bridge + 2 * bridge.n_nodes + n_aft
 
-    supports = _place_supports(bridge_spec, bridge, layout.bridge_start_m)
+    supports = _place_supports(bridge_spec, bridge, layout.bridge_start_m, damages)
     fixed, springs = _support_terms(supports, bridge, n)
 
     # Bridge: bare beam on its supports -> frequencies -> Rayleigh damping.
@@ -198,13 +219,16 @@ def _assemble(layout: Layout, bridge_spec: BridgeSpec, track: TrackSpec | None,
         Mt.add_diagonal(ballast, track.ballast_mass_kg)
         Kt.add_diagonal(ballast, track.subballast_stiffness_N_m)
         Ct.add_diagonal(ballast, track.subballast_damping_Ns_m)
-        n_b = round((layout.bridge_elements / layout.bridge_length_m) * s)
         bridge_sleepers = sleeper_dofs[n_app:n_app + n_on]
-        under = bridge.dof_w[np.arange(n_on) * n_b]
+        under = bridge.dof_w[_nodes_at(x_bridge, (n_app + np.arange(n_on)) * s)]
         if track.ballast_on_bridge:
             k_on, c_on = track.bridge_ballast_stiffness_N_m, track.bridge_ballast_damping_Ns_m
-            # Ballast mass smeared onto the deck: m*/n_b on every bridge w DOF (TTB-2D §4.6).
-            Mt.add_diagonal(bridge.dof_w, track.bridge_ballast_mass_kg / n_b)
+            # Ballast mass smeared onto the deck, m*/s per metre lumped at the nodes: every node
+            # carries its tributary length, the end nodes a whole element (TTB-2D §4.6 gives
+            # m*/n_b to every w DOF of the uniform mesh).
+            a = np.diff(x_bridge)
+            tributary = np.concatenate([[a[0]], 0.5 * (a[:-1] + a[1:]), [a[-1]]])
+            Mt.add_diagonal(bridge.dof_w, track.bridge_ballast_mass_kg / s * tributary)
         else:
             k_on, c_on = track.bridge_pad_stiffness_N_m, track.bridge_pad_damping_Ns_m
         Kt.add_springs(bridge_sleepers, under, k_on)

@@ -18,15 +18,11 @@ from .solver.kernels import compliance_rows
 
 
 @numba.njit(cache=True)
-def _moment_and_shear(a, EI, w, theta, moment, shear):
+def _moment_and_shear(a, EI_ends, w, theta, moment, shear):
     # w, theta, moment, shear: (nt, n_nodes), contiguous along the beam.
     nt, n_el = w.shape[0], a.shape[0]
-    ka = 6 * EI / a**2
-    kb = 2 * EI / a
-    kc = 12 * EI / a**3
-    half = np.full(n_el, 0.5)
-    wl = half.copy()                              # nodal averaging of the two element end values
-    wr = half.copy()
+    wl = np.full(n_el, 0.5)                       # nodal averaging of the two element end values
+    wr = np.full(n_el, 0.5)
     wl[0] = 1.0
     wr[-1] = 1.0
     for t in range(nt):
@@ -37,9 +33,12 @@ def _moment_and_shear(a, EI, w, theta, moment, shear):
             dw = w[t, e + 1] - w[t, e]
             t1 = theta[t, e]
             t2 = theta[t, e + 1]
-            moment[t, e] += wl[e] * (ka[e] * dw - kb[e] * (2 * t1 + t2))
-            moment[t, e + 1] += wr[e] * (-ka[e] * dw + kb[e] * (t1 + 2 * t2))
-            v = -kc[e] * dw + ka[e] * (t1 + t2)
+            c0 = 6 * dw / a[e] ** 2 - (4 * t1 + 2 * t2) / a[e]     # w''(0)
+            c1 = -6 * dw / a[e] ** 2 + (2 * t1 + 4 * t2) / a[e]    # w''(a)
+            el, er = EI_ends[e, 0], EI_ends[e, 1]
+            moment[t, e] += wl[e] * el * c0
+            moment[t, e + 1] += wr[e] * er * c1
+            v = (0.5 * (el + er) * (c1 - c0) + (er - el) * 0.5 * (c0 + c1)) / a[e]
             shear[t, e] += wl[e] * v
             shear[t, e + 1] += wr[e] * v
 
@@ -47,14 +46,15 @@ def _moment_and_shear(a, EI, w, theta, moment, shear):
 def moment_and_shear(beam: Beam, w: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Nodal bending moment [N m] and shear [N] from nodal w, θ histories (n_nodes, nt).
 
-    With Δw = w₂ − w₁ per element of length a: end moments EI·(6Δw/a² − (4θ₁ + 2θ₂)/a) and
-    EI·(−6Δw/a² + (2θ₁ + 4θ₂)/a); shear EI·w''' = EI·(−12Δw/a³ + 6(θ₁ + θ₂)/a²); interior nodes
-    take the mean of their two elements. Returned as (n_nodes, nt) views of step-major arrays.
+    Per element of length a, with Δw = w₂ − w₁: w''(0) = 6Δw/a² − (4θ₁ + 2θ₂)/a and
+    w''(a) = −6Δw/a² + (2θ₁ + 4θ₂)/a; M = EI·w'' at each end and V = d(EI·w'')/dx (= EI·w'''
+    for constant EI). Interior nodes take the mean of their two elements. Returned as
+    (n_nodes, nt) views of step-major arrays.
     """
     wt, tt = np.ascontiguousarray(w.T), np.ascontiguousarray(theta.T)
     moment = np.empty(wt.shape)
     shear = np.empty(wt.shape)
-    _moment_and_shear(beam.element_length_m, beam.EI_Nm2, wt, tt, moment, shear)
+    _moment_and_shear(beam.element_length_m, beam.EI_ends_Nm2, wt, tt, moment, shear)
     return moment.T, shear.T
 
 

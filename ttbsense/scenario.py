@@ -17,6 +17,7 @@ from .catalog import (
     BridgeSpec, SprungMassSpec, Support, TrackSpec, VehicleSpec, continuous, fixed_fixed, get_bridge, get_psd,
     get_track, get_train, get_vehicle, simply_supported,
 )
+from .damage import SupportChange, damage_from_dict
 from .errors import ScenarioError, check_keys, require, unknown_name
 from .solver.coupled import SolverSettings
 from .solver.newmark import SCHEMES
@@ -81,6 +82,7 @@ class Scenario:
     geometry: Geometry = Geometry()
     solver: SolverSettings = SolverSettings()
     sections_m: tuple[float, ...] = ()
+    damage: tuple = ()                          # bridge damage (ttbsense.damage)
     name: str = "scenario"
     train_name: str | None = None
 
@@ -91,9 +93,14 @@ class Scenario:
         for i, x in enumerate(self.sections_m):
             require(0 <= x <= self.bridge.length_m, f"output.sections_m[{i}]", x,
                     f"0 … {self.bridge.length_m} m (bridge-local)")
-        if self.track is not None:
-            require(not self.geometry.reduced_track or self.track is not None,
-                    "geometry.reduced_track", True, "false in track-less mode")
+        require(not (self.track is None and self.geometry.reduced_track),
+                "geometry.reduced_track", True, "false in track-less mode")
+        for i, d in enumerate(self.damage):
+            field = f"bridge.damage[{i}]"
+            if isinstance(d, SupportChange):
+                d.check(field, len(self.bridge.supports))
+            else:
+                d.check(field, self.bridge.length_m)
 
     def with_(self, **changes) -> Scenario:
         """Copy with fields replaced (validated)."""
@@ -213,7 +220,7 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
     preset = tr.get("preset", "Zhai2004")
     track = None if preset == TRACKLESS else _override(get_track(preset), tr.get("overrides", {}), "track")
 
-    br = _table(data, "bridge", {"preset", "length_m", "supports", "overrides"})
+    br = _table(data, "bridge", {"preset", "length_m", "supports", "overrides", "damage"})
     bridge = get_bridge(br.get("preset", "Xia2003_50m"))
     changes = dict(br.get("overrides", {}))
     check_keys("bridge.overrides", changes, _fields(BridgeSpec) - {"supports", "length_m"})
@@ -222,6 +229,9 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
         tuple(Support(s.x_m * length / bridge.length_m, s.vertical_stiffness_N_m,
                       s.rotational_stiffness_Nm_rad) for s in bridge.supports))
     bridge = bridge.with_(length_m=length, supports=supports, **changes)
+    damage_list = br.get("damage", [])
+    require(isinstance(damage_list, list), "bridge.damage", damage_list, "a list of damage tables")
+    damage = tuple(damage_from_dict(d, f"bridge.damage[{i}]") for i, d in enumerate(damage_list))
 
     irr = _table(data, "irregularity", _fields(Irregularity))
     if irr.get("file") and base_dir is not None and not Path(irr["file"]).is_absolute():
@@ -234,6 +244,6 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
     return Scenario(
         vehicles=vehicles, speed_m_s=float(speed), bridge=bridge, track=track,
         irregularity=Irregularity(**irr), geometry=geometry, solver=SolverSettings(**sol),
-        sections_m=tuple(float(x) for x in out.get("sections_m", ())),
+        sections_m=tuple(float(x) for x in out.get("sections_m", ())), damage=damage,
         name=str(data.get("name", "scenario")), train_name=train.get("preset"),
     )

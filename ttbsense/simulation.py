@@ -61,7 +61,7 @@ def profile_of(scenario: Scenario, layout: Layout) -> Profile:
 def build(scenario: Scenario) -> Model:
     """Layout, track + bridge matrices, vehicles and profile of a scenario."""
     layout = layout_of(scenario)
-    infra = build_infrastructure(layout, scenario.bridge, scenario.track)
+    infra = build_infrastructure(layout, scenario.bridge, scenario.track, scenario.damage)
     _, offsets = axle_layout(scenario.vehicles)
     train = Train(tuple(vehicle_model(v) for v in scenario.vehicles), tuple(offsets),
                   scenario.speed_m_s)

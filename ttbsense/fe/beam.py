@@ -19,7 +19,7 @@ class Beam:
 
     name: str
     node_x_m: np.ndarray
-    EI_Nm2: np.ndarray          # per element
+    EI_Nm2: np.ndarray          # per element (n_el,), or at both element ends (n_el, 2)
     mass_kg_m: np.ndarray       # per element
     dof_w: np.ndarray           # global DOF of each node's deflection
     dof_theta: np.ndarray       # global DOF of each node's rotation
@@ -27,6 +27,12 @@ class Beam:
     @property
     def n_nodes(self) -> int:
         return len(self.node_x_m)
+
+    @property
+    def EI_ends_Nm2(self) -> np.ndarray:
+        """(n_el, 2) bending stiffness at the left and right end of each element."""
+        EI = np.asarray(self.EI_Nm2, float)
+        return EI if EI.ndim == 2 else np.stack([EI, EI], axis=1)
 
     @property
     def element_length_m(self) -> np.ndarray:

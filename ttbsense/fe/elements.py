@@ -10,9 +10,23 @@ import numpy as np
 
 
 def beam_stiffness(EI_Nm2: np.ndarray, length_m: np.ndarray) -> np.ndarray:
-    """Element stiffness matrices, shape (n_el, 4, 4): EI/a³·[[12, 6a, −12, 6a], …]."""
-    a = np.asarray(length_m, float)[:, None, None]
-    EI = np.broadcast_to(np.asarray(EI_Nm2, float), a.shape[:1])[:, None, None]
+    """Element stiffness matrices (n_el, 4, 4) = ∫₀ᵃ EI(ξ)·N''ᵀN'' dξ.
+
+    ``EI_Nm2`` is constant per element (n_el,) — EI/a³·[[12, 6a, −12, 6a], …] — or given at both
+    element ends (n_el, 2) and varying linearly between them (two-point Gauss, exact).
+    """
+    a = np.asarray(length_m, float)
+    EI = np.asarray(EI_Nm2, float)
+    if EI.ndim == 2:
+        g = 0.5 / np.sqrt(3.0)
+        out = np.zeros((len(a), 4, 4))
+        for xi in (0.5 - g, 0.5 + g):
+            B = hermite(xi * a, a, 2)
+            EIx = EI[:, 0] * (1 - xi) + EI[:, 1] * xi
+            out += (0.5 * a * EIx)[:, None, None] * B[:, :, None] * B[:, None, :]
+        return out
+    a = a[:, None, None]
+    EI = np.broadcast_to(EI, a.shape[:1])[:, None, None]
     one = np.ones_like(a)
     k = np.block(
         [

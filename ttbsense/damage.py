@@ -1,0 +1,185 @@
+"""Bridge damage: stiffness loss over a zone, open cracks, support deterioration, added mass.
+
+Positions are bridge-local (0 = left end, m). Mesh nodes are placed at every zone end and at a
+crack and its recovery ends, so the damage is exact rather than snapped to coarse elements.
+The bridge's Rayleigh damping is fitted at the damaged bridge's own first two frequencies.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from .errors import ScenarioError, check_keys, require, unknown_name
+
+
+@dataclass(frozen=True)
+class StiffnessLoss:
+    """EI × factor over [x_start_m, x_end_m] (0 < factor ≤ 1; 0.8 = a 20 % loss)."""
+
+    x_start_m: float
+    x_end_m: float
+    factor: float
+
+    kind = "stiffness_loss"
+
+    def check(self, field: str, length_m: float) -> None:
+        _zone(self, field, length_m)
+        require(0 < self.factor <= 1, f"{field}.factor", self.factor, "0 < factor <= 1 (a loss)")
+
+
+@dataclass(frozen=True)
+class Crack:
+    """Open (non-breathing) crack after Sinha, Friswell & Edwards (JSV 2002).
+
+    I drops to I₀·(1 − δ)³ at the crack and recovers linearly to I₀ over 1.5·d on each side
+    (δ = depth ratio, d = section depth); ``elements_per_side`` resolve the recovery.
+    """
+
+    x_m: float
+    depth_ratio: float
+    section_depth_m: float
+    elements_per_side: int = 6
+
+    kind = "crack"
+
+    @property
+    def reach_m(self) -> float:
+        return 1.5 * self.section_depth_m
+
+    def factor(self, x: np.ndarray) -> np.ndarray:
+        """EI(x)/EI₀ along the beam (bridge-local x)."""
+        drop = 1 - (1 - self.depth_ratio) ** 3
+        return 1 - drop * np.clip(1 - np.abs(np.asarray(x) - self.x_m) / self.reach_m, 0, None)
+
+    def check(self, field: str, length_m: float) -> None:
+        require(0 <= self.x_m <= length_m, f"{field}.x_m", self.x_m, f"0 … {length_m} m")
+        require(0 <= self.depth_ratio < 1, f"{field}.depth_ratio", self.depth_ratio, "0 <= δ < 1")
+        require(self.section_depth_m > 0, f"{field}.section_depth_m", self.section_depth_m, "> 0")
+        require(isinstance(self.elements_per_side, int) and self.elements_per_side >= 1,
+                f"{field}.elements_per_side", self.elements_per_side, "an integer >= 1")
+
+
+@dataclass(frozen=True)
+class SupportChange:
+    """Support deterioration: stiffness × factor, or a new stiffness (inf = rigid, 0 = free).
+
+    Scour or bearing loss: vertical_factor < 1 on a spring support, or a finite
+    vertical_stiffness_N_m for a rigid one; bearing seizure: rotational_stiffness_Nm_rad > 0.
+    """
+
+    support: int
+    vertical_factor: float | None = None
+    rotational_factor: float | None = None
+    vertical_stiffness_N_m: float | None = None
+    rotational_stiffness_Nm_rad: float | None = None
+
+    kind = "support"
+
+    def check(self, field: str, n_supports: int) -> None:
+        require(isinstance(self.support, int) and 0 <= self.support < n_supports,
+                f"{field}.support", self.support, f"a support index 0 … {n_supports - 1}")
+        for name in ("vertical", "rotational"):
+            f = getattr(self, f"{name}_factor")
+            require(f is None or f >= 0, f"{field}.{name}_factor", f, ">= 0")
+        for name in ("vertical_stiffness_N_m", "rotational_stiffness_Nm_rad"):
+            v = getattr(self, name)
+            require(v is None or v >= 0, f"{field}.{name}", v, '>= 0 or "rigid"')
+
+    def apply(self, stiffness: float, direction: str, field: str) -> float:
+        value = getattr(self, f"{direction}_stiffness_N_m" if direction == "vertical"
+                        else "rotational_stiffness_Nm_rad")
+        factor = getattr(self, f"{direction}_factor")
+        if value is not None:
+            stiffness = value
+        if factor is not None:
+            if math.isinf(stiffness) and factor != 1:
+                raise ScenarioError(
+                    f"{field}.{direction}_factor: support {self.support} is rigid; give its "
+                    f"healthy stiffness as {direction}_stiffness_N_m (or in bridge.supports)")
+            stiffness *= factor
+        return stiffness
+
+
+@dataclass(frozen=True)
+class AddedMass:
+    """Extra mass per length over a zone (ballast, equipment), kg/m; negative removes mass."""
+
+    x_start_m: float
+    x_end_m: float
+    mass_kg_m: float
+
+    kind = "added_mass"
+
+    def check(self, field: str, length_m: float) -> None:
+        _zone(self, field, length_m)
+        require(math.isfinite(self.mass_kg_m), f"{field}.mass_kg_m", self.mass_kg_m, "a finite number")
+
+
+DAMAGE_TYPES = {c.kind: c for c in (StiffnessLoss, Crack, SupportChange, AddedMass)}
+Damage = StiffnessLoss | Crack | SupportChange | AddedMass
+
+
+def _zone(d, field: str, length_m: float) -> None:
+    require(0 <= d.x_start_m < d.x_end_m <= length_m, f"{field}.x_start_m/x_end_m",
+            (d.x_start_m, d.x_end_m), f"0 <= x_start_m < x_end_m <= {length_m} m (the bridge)")
+
+
+def damage_from_dict(data: dict, field: str) -> Damage:
+    """A damage from a scenario table with a ``type`` key."""
+    require(isinstance(data, dict), field, data, "a table with a 'type' key")
+    kind = data.get("type")
+    if kind not in DAMAGE_TYPES:
+        raise unknown_name(f"{field}.type", str(kind), DAMAGE_TYPES)
+    cls = DAMAGE_TYPES[kind]
+    args = {k: v for k, v in data.items() if k != "type"}
+    check_keys(field, args, {f.name for f in fields(cls)})
+    if kind == "support":
+        args = {k: (math.inf if v == "rigid" else v) for k, v in args.items()}
+    try:
+        return cls(**args)
+    except TypeError as err:
+        raise ScenarioError(f"{field}: {err}") from None
+
+
+def breakpoints(damages, length_m: float) -> np.ndarray:
+    """Bridge-local positions that must be mesh nodes, and crack refinements."""
+    pts = []
+    for d in damages:
+        if isinstance(d, (StiffnessLoss, AddedMass)):
+            pts += [d.x_start_m, d.x_end_m]
+        elif isinstance(d, Crack):
+            lo, hi = d.x_m - d.reach_m, d.x_m + d.reach_m
+            n = d.elements_per_side
+            pts += list(np.linspace(lo, d.x_m, n + 1)) + list(np.linspace(d.x_m, hi, n + 1))
+    pts = np.asarray(pts, float)
+    return pts[(pts > 0) & (pts < length_m)]
+
+
+def refine(x_nodes: np.ndarray, extra: np.ndarray, tol: float = 1e-6) -> np.ndarray:
+    """Sorted union of mesh nodes and extra points; points within ``tol`` of a node merge."""
+    x = np.sort(np.concatenate([x_nodes, extra]))
+    keep = np.concatenate([[True], np.diff(x) > tol])
+    return x[keep]
+
+
+def section_properties(x_nodes: np.ndarray, EI0: float, mu0: float, damages) -> tuple[np.ndarray, np.ndarray]:
+    """EI at both ends of every element (n_el, 2) and mass per length (n_el,) of the damaged beam."""
+    mid = 0.5 * (x_nodes[:-1] + x_nodes[1:])
+    zone = np.ones_like(mid)
+    mu = np.full_like(mid, mu0)
+    ends = np.stack([x_nodes[:-1], x_nodes[1:]], axis=1)
+    crack = np.ones_like(ends)
+    for d in damages:
+        if isinstance(d, StiffnessLoss):
+            zone *= np.where((mid > d.x_start_m) & (mid < d.x_end_m), d.factor, 1.0)
+        elif isinstance(d, AddedMass):
+            mu += np.where((mid > d.x_start_m) & (mid < d.x_end_m), d.mass_kg_m, 0.0)
+        elif isinstance(d, Crack):
+            crack *= d.factor(ends)
+    if (mu <= 0).any():
+        raise ScenarioError(f"bridge.damage: added_mass leaves a mass per length of {mu.min():.4g} "
+                            "kg/m; allowed: a positive mass per length everywhere")
+    return EI0 * zone[:, None] * crack, mu
