@@ -58,6 +58,17 @@ class Infrastructure:
     bridge_frequencies_hz: np.ndarray   # bare beam on its supports
     bridge_rayleigh: tuple[float, float]
     rail_rayleigh: tuple[float, float] | None
+    sleeper_support_dofs: np.ndarray = None   # (n_sleepers, 2): sleeper, ballast mass or deck w
+    sleeper_support_stiffness_N_m: np.ndarray = None
+    sleeper_support_damping_Ns_m: np.ndarray = None
+    hanging_sleepers: np.ndarray = None       # global indices of hanging sleepers
+    hanging_gap_m: np.ndarray = None          # their gaps (inf: no support at all)
+    hanging_stiffness_factor: np.ndarray = None
+
+    @property
+    def unilateral(self) -> np.ndarray:
+        """Positions (into hanging_sleepers) of the supports that can close: finite gaps."""
+        return np.flatnonzero(np.isfinite(self.hanging_gap_m))
 
     @property
     def n_dofs(self) -> int:
@@ -147,7 +158,7 @@ def beam_frequencies_hz(K: sp.spmatrix, M: sp.spmatrix, fixed: np.ndarray, count
 
 
 def build_infrastructure(layout: Layout, bridge: BridgeSpec, track: TrackSpec | None,
-                         damages: tuple = ()) -> Infrastructure:
+                         damages: tuple = (), hanging: tuple = ()) -> Infrastructure:
     """Assemble the track + bridge model for a layout (track=None: wheels run on the bridge).
 
     The bridge mesh is the uniform grid of the layout plus nodes at every damage breakpoint.
@@ -156,11 +167,29 @@ def build_infrastructure(layout: Layout, bridge: BridgeSpec, track: TrackSpec | 
     n_el_b = layout.bridge_elements
     local = refine(np.arange(n_el_b + 1) * (L / n_el_b), breakpoints(damages, L))
     EI, mu = section_properties(local, bridge.EI_Nm2, bridge.mass_kg_m, damages)
-    return _assemble(layout, bridge, track, layout.bridge_start_m + local, EI, mu, damages)
+    return _assemble(layout, bridge, track, layout.bridge_start_m + local, EI, mu, damages, hanging)
+
+
+def _resolve_hanging(hanging, layout: Layout) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    idx, gap, factor = [], [], []
+    for i, h in enumerate(hanging):
+        if layout.sleeper_spacing_m is None:
+            raise ScenarioError("track.hanging_sleepers: the track-less mode has no sleepers")
+        for k in h.sleeper_indices(layout.n_approach_sleepers, layout.n_sleepers,
+                                   layout.sleeper_spacing_m, f"track.hanging_sleepers[{i}]"):
+            if k in idx:
+                raise ScenarioError(f"track.hanging_sleepers[{i}]: sleeper "
+                                    f"{k - layout.n_approach_sleepers} is listed twice")
+            idx.append(k)
+            gap.append(h.gap_m)
+            factor.append(h.stiffness_factor)
+    order = np.argsort(idx)
+    return (np.asarray(idx, int)[order], np.asarray(gap, float)[order],
+            np.asarray(factor, float)[order])
 
 
 def _assemble(layout: Layout, bridge_spec: BridgeSpec, track: TrackSpec | None,
-              x_bridge: np.ndarray, bridge_EI, bridge_mu, damages) -> Infrastructure:
+              x_bridge: np.ndarray, bridge_EI, bridge_mu, damages, hanging) -> Infrastructure:
     has_track = track is not None
     if has_track:
         s = layout.sleeper_spacing_m
@@ -212,15 +241,15 @@ def _assemble(layout: Layout, bridge_spec: BridgeSpec, track: TrackSpec | None,
         Kt.add_springs(rail_at_sleeper, sleeper_dofs, track.pad_stiffness_N_m)
         Ct.add_springs(rail_at_sleeper, sleeper_dofs, track.pad_damping_Ns_m)
         Mt.add_diagonal(sleeper_dofs, track.sleeper_mass_kg)
-        ground_sleepers = np.concatenate([sleeper_dofs[:n_app], sleeper_dofs[n_app + n_on:]])
         ballast = np.concatenate([app_ballast, aft_ballast])
-        Kt.add_springs(ground_sleepers, ballast, track.ballast_stiffness_N_m)
-        Ct.add_springs(ground_sleepers, ballast, track.ballast_damping_Ns_m)
         Mt.add_diagonal(ballast, track.ballast_mass_kg)
         Kt.add_diagonal(ballast, track.subballast_stiffness_N_m)
         Ct.add_diagonal(ballast, track.subballast_damping_Ns_m)
-        bridge_sleepers = sleeper_dofs[n_app:n_app + n_on]
-        under = bridge.dof_w[_nodes_at(x_bridge, (n_app + np.arange(n_on)) * s)]
+        on_bridge = np.zeros(n_sl, bool)
+        on_bridge[n_app:n_app + n_on] = True
+        below = np.empty(n_sl, int)
+        below[~on_bridge] = ballast
+        below[on_bridge] = bridge.dof_w[_nodes_at(x_bridge, (n_app + np.arange(n_on)) * s)]
         if track.ballast_on_bridge:
             k_on, c_on = track.bridge_ballast_stiffness_N_m, track.bridge_ballast_damping_Ns_m
             # Ballast mass smeared onto the deck, m*/s per metre lumped at the nodes: every node
@@ -231,8 +260,15 @@ def _assemble(layout: Layout, bridge_spec: BridgeSpec, track: TrackSpec | None,
             Mt.add_diagonal(bridge.dof_w, track.bridge_ballast_mass_kg / s * tributary)
         else:
             k_on, c_on = track.bridge_pad_stiffness_N_m, track.bridge_pad_damping_Ns_m
-        Kt.add_springs(bridge_sleepers, under, k_on)
-        Ct.add_springs(bridge_sleepers, under, c_on)
+        k_sup = np.where(on_bridge, k_on, track.ballast_stiffness_N_m)
+        c_sup = np.where(on_bridge, c_on, track.ballast_damping_Ns_m)
+        h_idx, h_gap, h_factor = _resolve_hanging(hanging, layout)
+        k_sup[h_idx] *= h_factor
+        c_sup[h_idx] *= h_factor
+        linear = np.ones(n_sl, bool)
+        linear[h_idx] = False          # hanging supports are unilateral, handled by the solver
+        Kt.add_springs(sleeper_dofs[linear], below[linear], k_sup[linear])
+        Ct.add_springs(sleeper_dofs[linear], below[linear], c_sup[linear])
         K, M, C = K + Kt.tocsr(), M + Mt.tocsr(), C + Ct.tocsr()
         if layout.reduced_track:
             fixed[rail.dof_w[[0, -1]]] = True
@@ -243,8 +279,13 @@ def _assemble(layout: Layout, bridge_spec: BridgeSpec, track: TrackSpec | None,
         dof_x[ballast] = np.arange(n_sl)[np.concatenate([np.arange(n_app),
                                                           np.arange(n_app + n_on, n_sl)])] * s
     else:
+        if hanging:
+            raise ScenarioError("track.hanging_sleepers: the track-less mode has no sleepers")
         ballast_dofs = np.zeros(0, int)
         dof_x = np.empty(n)
+        below = sleeper_dofs
+        k_sup = c_sup = np.zeros(0)
+        h_idx, h_gap, h_factor = np.zeros(0, int), np.zeros(0), np.zeros(0)
     dof_x[bridge.dof_w] = dof_x[bridge.dof_theta] = x_bridge
 
     return Infrastructure(
@@ -263,4 +304,10 @@ def _assemble(layout: Layout, bridge_spec: BridgeSpec, track: TrackSpec | None,
         bridge_frequencies_hz=f_bridge,
         bridge_rayleigh=(alpha_b, beta_b),
         rail_rayleigh=rail_rayleigh,
+        sleeper_support_dofs=np.stack([sleeper_dofs, below], axis=1),
+        sleeper_support_stiffness_N_m=k_sup,
+        sleeper_support_damping_Ns_m=c_sup,
+        hanging_sleepers=h_idx,
+        hanging_gap_m=h_gap,
+        hanging_stiffness_factor=h_factor,
     )

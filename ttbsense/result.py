@@ -72,6 +72,24 @@ class VehicleResponse:
 
 
 @dataclass(frozen=True, eq=False)
+class SleeperResponse:
+    """Support force under one sleeper (compression positive, N), for hanging sleepers and their
+    neighbours; ``from_bridge`` counts sleepers from the bridge's first (negative before it)."""
+
+    from_bridge: int
+    x_m: float                     # track coordinate
+    hanging: bool
+    gap_m: float                   # 0 for a normal sleeper; inf = unsupported
+    force_N: np.ndarray            # (nt,)
+    in_contact: np.ndarray         # (nt,) bool
+
+    def contact_times_s(self, t_s: np.ndarray) -> tuple[float, float] | None:
+        """First and last time in contact, or None if it never closed."""
+        on = np.flatnonzero(self.in_contact)
+        return (float(t_s[on[0]]), float(t_s[on[-1]])) if len(on) else None
+
+
+@dataclass(frozen=True, eq=False)
 class Result:
     """A crossing's response."""
 
@@ -87,6 +105,8 @@ class Result:
     wall_time_s: float
     timings_s: dict
     irregularity_seed: int | None
+    sleepers: tuple[SleeperResponse, ...] = ()
+    active_set_passes_max: int = 0
     _cache: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -143,6 +163,12 @@ class Result:
                 "static_bending_moment_max_Nm": float(s.static_bending_moment_Nm.max()),
                 "accel_abs_max_m_s2": float(np.abs(s.accel_m_s2).max()),
             } for s in self.sections],
+            "hanging_sleepers": [{
+                "from_bridge": h.from_bridge, "x_m": h.x_m, "gap_m": h.gap_m,
+                "in_contact": bool(h.in_contact.any()),
+                "contact_times_s": h.contact_times_s(self.t_s),
+                "peak_force_N": float(h.force_N.max()),
+            } for h in self.sleepers if h.hanging],
             "vehicles": [{
                 "name": v.name,
                 "contact_force_min_N": float(v.contact_force_N.min()),

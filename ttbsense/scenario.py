@@ -19,6 +19,7 @@ from .catalog import (
 )
 from .damage import SupportChange, damage_from_dict
 from .errors import ScenarioError, check_keys, require, unknown_name
+from .track_defects import hanging_from_dict
 from .solver.coupled import SolverSettings
 from .solver.newmark import SCHEMES
 
@@ -83,6 +84,7 @@ class Scenario:
     solver: SolverSettings = SolverSettings()
     sections_m: tuple[float, ...] = ()
     damage: tuple = ()                          # bridge damage (ttbsense.damage)
+    hanging_sleepers: tuple = ()                # track defects (ttbsense.track_defects)
     name: str = "scenario"
     train_name: str | None = None
 
@@ -95,6 +97,8 @@ class Scenario:
                     f"0 … {self.bridge.length_m} m (bridge-local)")
         require(not (self.track is None and self.geometry.reduced_track),
                 "geometry.reduced_track", True, "false in track-less mode")
+        require(not (self.track is None and self.hanging_sleepers), "track.hanging_sleepers",
+                "given", "none in track-less mode (there are no sleepers)")
         for i, d in enumerate(self.damage):
             field = f"bridge.damage[{i}]"
             if isinstance(d, SupportChange):
@@ -216,9 +220,12 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
     speed = train["speed_m_s"] if "speed_m_s" in train else train["speed_km_h"] / 3.6
     require(isinstance(speed, (int, float)) and speed > 0, "train.speed", speed, "> 0")
 
-    tr = _table(data, "track", {"preset", "overrides"})
+    tr = _table(data, "track", {"preset", "overrides", "hanging_sleepers"})
     preset = tr.get("preset", "Zhai2004")
     track = None if preset == TRACKLESS else _override(get_track(preset), tr.get("overrides", {}), "track")
+    hs = tr.get("hanging_sleepers", [])
+    require(isinstance(hs, list), "track.hanging_sleepers", hs, "a list of tables")
+    hanging = tuple(hanging_from_dict(h, f"track.hanging_sleepers[{i}]") for i, h in enumerate(hs))
 
     br = _table(data, "bridge", {"preset", "length_m", "supports", "overrides", "damage"})
     bridge = get_bridge(br.get("preset", "Xia2003_50m"))
@@ -245,5 +252,6 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
         vehicles=vehicles, speed_m_s=float(speed), bridge=bridge, track=track,
         irregularity=Irregularity(**irr), geometry=geometry, solver=SolverSettings(**sol),
         sections_m=tuple(float(x) for x in out.get("sections_m", ())), damage=damage,
+        hanging_sleepers=hanging,
         name=str(data.get("name", "scenario")), train_name=train.get("preset"),
     )

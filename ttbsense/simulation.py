@@ -13,7 +13,7 @@ from .geometry import Layout, track_layout, trackless_layout
 from .irregularity import Profile, load_profile, smooth_profile, synthesize_profile
 from .model import Infrastructure, build_infrastructure
 from .postprocess import hermite_at, linear_at, moment_and_shear, quasi_static_bridge
-from .result import BridgeResponse, Result, SectionResponse, VehicleResponse
+from .result import BridgeResponse, Result, SectionResponse, SleeperResponse, VehicleResponse
 from .scenario import Scenario
 from .solver.coupled import RawResponse, Train, simulate as integrate_crossing
 from .vehicle import vehicle_frequencies_hz, vehicle_model
@@ -61,7 +61,8 @@ def profile_of(scenario: Scenario, layout: Layout) -> Profile:
 def build(scenario: Scenario) -> Model:
     """Layout, track + bridge matrices, vehicles and profile of a scenario."""
     layout = layout_of(scenario)
-    infra = build_infrastructure(layout, scenario.bridge, scenario.track, scenario.damage)
+    infra = build_infrastructure(layout, scenario.bridge, scenario.track, scenario.damage,
+                                 scenario.hanging_sleepers)
     _, offsets = axle_layout(scenario.vehicles)
     train = Train(tuple(vehicle_model(v) for v in scenario.vehicles), tuple(offsets),
                   scenario.speed_m_s)
@@ -74,13 +75,50 @@ def simulate(scenario: Scenario) -> Result:
     model = build(scenario)
     built = time.perf_counter()
     infra = model.infrastructure
-    record = np.concatenate([infra.bridge.dof_w, infra.bridge.dof_theta])
+    record = np.concatenate([infra.bridge.dof_w, infra.bridge.dof_theta,
+                             infra.sleeper_support_dofs[monitored_sleepers(infra)].ravel()])
     raw = integrate_crossing(infra, model.train, model.profile, scenario.solver, record)
     solved = time.perf_counter()
     result = _package(model, raw, start)
     result.timings_s.update(build=built - start, postprocess=time.perf_counter() - solved)
     log.info("%s: %d steps in %.3f s", scenario.name, result.n_steps, result.wall_time_s)
     return result
+
+
+MONITORED_NEIGHBOURS = 3   # sleepers each side of a hanging one whose support force is kept
+
+
+def monitored_sleepers(infra: Infrastructure) -> np.ndarray:
+    """Hanging sleepers and their neighbours (global indices, sorted)."""
+    h = infra.hanging_sleepers
+    if len(h) == 0:
+        return np.zeros(0, int)
+    near = (h[:, None] + np.arange(-MONITORED_NEIGHBOURS, MONITORED_NEIGHBOURS + 1)).ravel()
+    return np.unique(near[(near >= 0) & (near < len(infra.sleeper_support_dofs))])
+
+
+def _sleepers(infra: Infrastructure, raw: RawResponse, first: int) -> tuple[SleeperResponse, ...]:
+    idx = monitored_sleepers(infra)
+    nb = 2 * infra.bridge.n_nodes
+    u = raw.u[:, nb:].reshape(len(raw.t_s), len(idx), 2)
+    v = raw.v[:, nb:].reshape(len(raw.t_s), len(idx), 2)
+    uni = infra.hanging_sleepers[infra.unilateral]
+    out = []
+    for j, k in enumerate(idx):
+        hanging = k in infra.hanging_sleepers
+        if k in uni:
+            pos = int(np.flatnonzero(uni == k)[0])
+            force, contact = raw.support_force_N[:, pos], raw.support_closed[:, pos]
+        elif hanging:                                   # infinite gap: never supported
+            force, contact = np.zeros(len(raw.t_s)), np.zeros(len(raw.t_s), bool)
+        else:
+            kk, cc = infra.sleeper_support_stiffness_N_m[k], infra.sleeper_support_damping_Ns_m[k]
+            force = kk * (u[:, j, 1] - u[:, j, 0]) + cc * (v[:, j, 1] - v[:, j, 0])
+            contact = np.ones(len(raw.t_s), bool)
+        gap = float(infra.hanging_gap_m[infra.hanging_sleepers == k][0]) if hanging else 0.0
+        out.append(SleeperResponse(int(k - first), float(k * infra.layout.sleeper_spacing_m),
+                                   bool(hanging), gap, force, contact))
+    return tuple(out)
 
 
 def _package(model: Model, raw: RawResponse, start: float) -> Result:
@@ -124,4 +162,6 @@ def _package(model: Model, raw: RawResponse, start: float) -> Result:
         scenario=model.scenario, infrastructure=infra, t_s=raw.t_s, x_front_m=raw.x_front_m,
         dt_s=raw.dt_s, bridge=bridge, sections=sections, vehicles=tuple(vehicles),
         n_dofs=raw.n_dofs, wall_time_s=time.perf_counter() - start, timings_s=raw.timings_s,
-        irregularity_seed=model.profile.seed)
+        irregularity_seed=model.profile.seed,
+        sleepers=_sleepers(infra, raw, model.layout.n_approach_sleepers),
+        active_set_passes_max=int(raw.active_set_passes.max()))

@@ -20,7 +20,9 @@ from ..irregularity import Profile
 from ..model import Infrastructure
 from ..vehicle import GRAVITY_M_S2, VehicleModel, rigid_ground_state, static_wheel_loads_N
 from .banded import factorize, narrow_ordering
-from .kernels import compliance_rows, full_band, integrate, schur_matrices
+from .banded import band_solve_multi
+from .kernels import (ACTIVE_SET_MAX_ITERATIONS, compliance_rows, full_band, integrate,
+                      schur_matrices)
 from .newmark import newmark_constants, scheme, time_grid
 
 log = logging.getLogger(__name__)
@@ -115,6 +117,9 @@ class RawResponse:
     wheel_accel_m_s2: np.ndarray         # z̈ including the convective terms and r̈
     contact_force_N: np.ndarray          # (nt, nw) wheel on rail, negative = compression
     static_wheel_load_N: np.ndarray      # (nw,) negative = compression
+    support_force_N: np.ndarray          # (nt, n_unilateral) hanging-sleeper support, compression +
+    support_closed: np.ndarray           # (nt, n_unilateral) bool
+    active_set_passes: np.ndarray        # (nt,) passes of the contact iteration per step
     dt_s: float
     n_dofs: int
     bandwidth: int
@@ -164,8 +169,36 @@ def _coupling_vectors(wheels: Wheels, train: Train, nm: np.ndarray):
     return W, E, kappa, m, kp, cp
 
 
+def unilateral_supports(infra: Infrastructure):
+    """(dofs (n, 2) natural, k, c, gap) of the hanging-sleeper supports that can close."""
+    pos = infra.unilateral
+    idx = infra.hanging_sleepers[pos]
+    return (infra.sleeper_support_dofs[idx], infra.sleeper_support_stiffness_N_m[idx],
+            infra.sleeper_support_damping_Ns_m[idx], infra.hanging_gap_m[pos])
+
+
+def _with_supports(solve, K: sp.spmatrix, f: np.ndarray, supports, n_total: int):
+    """Static solve with unilateral supports by active set (start closed; ≤ 50 passes)."""
+    dofs, k, _, gap = supports
+    closed = np.ones(len(k), bool)
+    for _ in range(50):
+        h = sp.csr_matrix((np.concatenate([k * closed, -k * closed]),
+                           (np.concatenate([np.arange(len(k))] * 2), dofs.T.ravel())),
+                          shape=(len(k), n_total))
+        Kc = K + h.T @ sp.diags(1.0 / np.where(closed, k, 1.0)) @ h if len(k) else K
+        fc = f.copy()
+        np.add.at(fc, dofs[:, 0], -k * gap * closed)
+        np.add.at(fc, dofs[:, 1], k * gap * closed)
+        u = solve(Kc, fc)
+        now = -(u[dofs[:, 0]] - u[dofs[:, 1]] + gap) > 0
+        if np.array_equal(now, closed):
+            return u, closed
+        closed = now
+    raise RuntimeError("static state: the hanging-sleeper contact did not settle in 50 passes")
+
+
 def _static_state(infra: Infrastructure, train: Train, wheels: Wheels, settings: SolverSettings,
-                  loads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                  loads: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Initial displacements (u, q): static equilibrium under gravity at the first step.
 
     Coupled: K_s = [K_v, −k_p b Nᵀ; −k_p N bᵀ, K + k_p N Nᵀ], loads f_v + k_p r b and
@@ -177,12 +210,15 @@ def _static_state(infra: Infrastructure, train: Train, wheels: Wheels, settings:
     K0 = infra.stiffness + sp.diags(infra.fixed.astype(float))
     q0 = np.concatenate([rigid_ground_state(veh) for veh in train.vehicles])
     d, N, r = wheels.dofs[0], wheels.N[0], wheels.r_m[0]
+    supports = unilateral_supports(infra)
+    solve = lambda K, f: spla.spsolve(K.tocsc(), f)  # noqa: E731
     if not settings.interaction:
         if settings.ttb2d_compat:
-            return np.zeros(n), q0
+            return np.zeros(n), q0, np.zeros(len(supports[1]), bool)
         f = np.zeros(n)
         np.add.at(f, d, N * loads[:, None])
-        return spla.spsolve(K0.tocsc(), f), q0
+        u, closed = _with_supports(solve, K0, f, supports, n)
+        return u, q0, closed
     kp = train.per_wheel("primary_stiffness_N_m")
     mw = train.per_wheel("wheelset_mass_kg")
     B = train.wheel_map()                                               # (nw, nq)
@@ -201,8 +237,8 @@ def _static_state(infra: Infrastructure, train: Train, wheels: Wheels, settings:
     f = np.zeros(n + nq)
     np.add.at(f, d, N * (mw * GRAVITY_M_S2 - kp * r)[:, None])
     f[n:] = np.concatenate([veh.gravity_load_N for veh in train.vehicles]) + B.T @ (kp * r)
-    sol = spla.spsolve(Ks.tocsc(), f)
-    return sol[:n], sol[n:]
+    sol, closed = _with_supports(solve, Ks, f, supports, n + nq)
+    return sol[:n], sol[n:], closed
 
 
 def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: SolverSettings,
@@ -220,7 +256,7 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
     nw = train.n_wheels
     loads = -np.concatenate([static_wheel_loads_N(veh) for veh in train.vehicles])
     W, E, kappa, mw, kp, cp = _coupling_vectors(wheels, train, nm)
-    u0, q0 = _static_state(infra, train, wheels, settings, loads)
+    u0, q0, closed0 = _static_state(infra, train, wheels, settings, loads)
     t_setup = clock()
 
     # Constant effective matrix of the infrastructure, factorised once.
@@ -257,6 +293,15 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
         del zc
     else:
         s_inv = np.zeros((1, nw, nw))
+    h_nat, h_k, h_c, h_gap = unilateral_supports(infra)
+    h_dofs = inv[h_nat].reshape(-1, 2)
+    nh = len(h_k)
+    Bh = np.zeros((infra.n_dofs, nh))
+    Bh[h_dofs[:, 0], np.arange(nh)] = 1.0
+    Bh[h_dofs[:, 1], np.arange(nh)] = -1.0
+    band_solve_multi(fac.rows, fac.cols, fac.inv_diag, Bh)
+    zh = np.ascontiguousarray(Bh.T)                            # A₀⁻¹(e_sleeper − e_below)
+    Ghh = np.ascontiguousarray(zh[:, h_dofs[:, 0]] - zh[:, h_dofs[:, 1]]).T.copy()
     t_schur = clock()
 
     nt = len(t_s)
@@ -264,6 +309,9 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
     out = {k: np.empty((nt, len(rec))) for k in ("u", "v", "a")}
     outq = {k: np.empty((nt, train.n_dofs)) for k in ("q", "qd", "qdd")}
     outw = {k: np.empty((nt, nw)) for k in ("z", "zd", "zdd", "F")}
+    out_hforce = np.zeros((nt, nh))
+    out_hclosed = np.zeros((nt, nh), bool)
+    out_passes = np.zeros(nt, np.int64)
     u = u0[fac.perm].copy()
     q = q0.copy()
     integrate(fac.rows, fac.cols, fac.inv_diag, m_band, c_band, nm, train.speed_m_s, GRAVITY_M_S2,
@@ -272,10 +320,15 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
               mw, kp, cp, B, loads, Mv, Cv, veh_ainv,
               np.concatenate([v.gravity_load_N for v in train.vehicles]),
               settings.interaction, s_inv, z_rows, z_index, use_z,
+              h_dofs, h_k, h_c, h_gap, zh, Ghh, closed0.copy(), H,
               u, q, inv[rec], out["u"], out["v"], out["a"], outq["q"], outq["qd"], outq["qdd"],
-              outw["z"], outw["zd"], outw["zdd"], outw["F"])
+              outw["z"], outw["zd"], outw["zdd"], outw["F"], out_hforce, out_hclosed, out_passes)
     t_end = clock()
     _check_divergence(outw["F"], loads, t_s, settings)
+    capped = int((out_passes > ACTIVE_SET_MAX_ITERATIONS).sum())
+    if capped:
+        log.warning("hanging sleepers: the contact iteration hit its cap of %d passes in %d steps",
+                    ACTIVE_SET_MAX_ITERATIONS, capped)
     timings = {"setup": t_setup - t_start, "factorize": t_factor - t_setup,
                "schur": t_schur - t_factor, "integrate": t_end - t_schur}
     log.info("crossing: %d steps, %d DOFs, kd=%d, %s", nt, infra.n_dofs + train.n_dofs, fac.bandwidth,
@@ -285,6 +338,7 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
         u=out["u"], v=out["v"], a=out["a"], q=outq["q"], qd=outq["qd"], qdd=outq["qdd"],
         wheel_disp_m=outw["z"], wheel_vel_m_s=outw["zd"], wheel_accel_m_s2=outw["zdd"],
         contact_force_N=outw["F"], static_wheel_load_N=loads, dt_s=dt,
+        support_force_N=out_hforce, support_closed=out_hclosed, active_set_passes=out_passes,
         n_dofs=infra.n_dofs + train.n_dofs, bandwidth=fac.bandwidth, timings_s=timings,
     )
 

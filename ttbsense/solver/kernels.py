@@ -79,6 +79,98 @@ def _matvec(A, x, out):
         out[i] = acc
 
 
+ACTIVE_SET_MAX_ITERATIONS = 50
+
+
+@numba.njit(cache=True)
+def _solve_coupling(step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv, zq, H,
+                    s_inv, coupled, h_dofs, h_k, h_c, h_gap, zh, Ghh, closed, s, t, beta):
+    """Wheel Schur unknowns s and hanging-support forces t of one step, by active set.
+
+    A closed support adds κ_h·h hᵀ (κ_h = k + γc/(βΔt), h = e_sleeper − e_below) to the
+    effective matrix and c·h·(hᵀB̂) − k·g·h to the load; its unknown t = κ_h·hᵀu enters like a
+    wheel. The state (closed where the contact force k·p + c·ṗ, p = −(hᵀu + g), would be
+    compressive) is iterated to consistency.
+    Returns the number of passes (ACTIVE_SET_MAX_ITERATIONS + 1 if it did not settle).
+    """
+    nw = dofs.shape[1]
+    nh = h_dofs.shape[0]
+    nq = zq.shape[0]
+    ew = np.zeros(nw)
+    ee = np.zeros(nw)
+    if coupled:
+        for i in range(nw):
+            d = dofs[step, i]
+            ew[i] = _dot4(W[step, i], y, d)
+            ee[i] = _dot4(E[step, i], y, d)
+    eh = np.zeros(nh)
+    hB = np.zeros(nh)
+    Gwh = np.zeros((nw, nh))
+    Geh = np.zeros((nw, nh))
+    Gnh = np.zeros((nw, nh))
+    for k in range(nh):
+        eh[k] = y[h_dofs[k, 0]] - y[h_dofs[k, 1]]
+        hB[k] = Bh[h_dofs[k, 0]] - Bh[h_dofs[k, 1]]
+        if coupled:
+            for i in range(nw):
+                d = dofs[step, i]
+                Gwh[i, k] = _dot4(W[step, i], zh[k], d)
+                Geh[i, k] = _dot4(E[step, i], zh[k], d)
+                Gnh[i, k] = _dot4(N0[step, i], zh[k], d)
+    kappa_h = np.zeros(nh)
+    tq = np.zeros(nq)
+    th = np.zeros(nq)
+    Rs = np.zeros(nw)
+    SiR = np.zeros(nw)
+    SiX = np.zeros((nw, nh))
+    passes = 0
+    for passes in range(1, ACTIVE_SET_MAX_ITERATIONS + 2):
+        for k in range(nh):
+            beta[k] = h_c[k] * hB[k] - h_k[k] * h_gap[k] if closed[k] else 0.0
+            kappa_h[k] = h_k[k] + a1 * h_c[k] if closed[k] else 0.0
+        ehp = eh + Ghh @ beta
+        if coupled:
+            ewp = ew + Gwh @ beta
+            eep = ee + Geh @ beta
+            tq[:] = 0.0
+            for i in range(nw):
+                for c in range(nq):
+                    tq[c] += wheel_map[i, c] * eep[i]
+            _matvec(veh_ainv, tq, th)
+            for i in range(nw):
+                hq = 0.0
+                for c in range(nq):
+                    hq += wheel_map[i, c] * (zq[c] + th[c])
+                Rs[i] = ewp[i] - (kp[i] + a1 * cp[i]) * hq
+            SiR = s_inv[step] @ Rs
+            if nh == 0:
+                s[:] = SiR
+                return passes
+            X = Gwh - (kp + a1 * cp)[:, None] * (H @ Geh)
+            SiX = s_inv[step] @ X
+            A = np.eye(nh) + kappa_h[:, None] * (Ghh - Gnh.T @ SiX)
+            b = kappa_h * (ehp - Gnh.T @ SiR)
+        else:
+            A = np.eye(nh) + kappa_h[:, None] * Ghh
+            b = kappa_h * ehp
+        t[:] = np.linalg.solve(A, b)
+        hTu = ehp - Ghh @ t
+        if coupled:
+            s[:] = SiR - SiX @ t
+            hTu -= Gnh.T @ s
+        changed = False
+        for k in range(nh):
+            # Closed where the viscoelastic contact force k·p + c·ṗ would press (p = −(hᵀu + g)).
+            force = -(h_k[k] + a1 * h_c[k]) * hTu[k] - h_k[k] * h_gap[k] + h_c[k] * hB[k]
+            now = force > 0.0
+            if now != closed[k]:
+                changed = True
+                closed[k] = now
+        if not changed:
+            return passes
+    return passes
+
+
 @numba.njit(cache=True)
 def _record(n, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
             dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp, wheel_map,
@@ -115,13 +207,27 @@ def _record(n, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd
 
 
 @numba.njit(cache=True)
+def _record_supports(n, u, v, h_dofs, h_k, h_c, h_gap, closed, out_force, out_closed):
+    # Unilateral support force (compression positive) k·p + c·ṗ while closed, p = −(Δu + g).
+    for k in range(h_dofs.shape[0]):
+        out_closed[n, k] = closed[k]
+        if closed[k]:
+            p = -(u[h_dofs[k, 0]] - u[h_dofs[k, 1]] + h_gap[k])
+            pd = -(v[h_dofs[k, 0]] - v[h_dofs[k, 1]])
+            out_force[n, k] = h_k[k] * p + h_c[k] * pd
+        else:
+            out_force[n, k] = 0.0
+
+
+@numba.njit(cache=True)
 def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
               dofs, N0, N1, N2, W, E, r, rd, rdd,
               wheel_mass, kp, cp, wheel_map, static_load,
               veh_mass, veh_damp, veh_ainv, veh_gravity,
               coupled, s_inv, z_rows, z_index, use_z,
+              h_dofs, h_k, h_c, h_gap, zh, Ghh, closed, H,
               u, q, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
-              out_z, out_zd, out_zdd, out_force):
+              out_z, out_zd, out_zdd, out_force, out_hforce, out_hclosed, out_passes):
     """Run all steps from the initial state (u, q; zero velocity and acceleration).
 
     u: infrastructure DOFs in the banded ordering; q: all vehicle DOFs (block-diagonal
@@ -149,13 +255,14 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
     tmp = np.zeros(nq)
     zq = np.zeros(nq)
     tq = np.zeros(nq)
-    ew = np.zeros(nw)
-    ee = np.zeros(nw)
-    rs = np.zeros(nw)
     s = np.zeros(nw)
+    nh = h_dofs.shape[0]
+    t = np.zeros(nh)
+    beta = np.zeros(nh)
     _record(0, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
             dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp, wheel_map,
             coupled, static_load, out_z, out_zd, out_zdd, out_force)
+    _record_supports(0, u, v, h_dofs, h_k, h_c, h_gap, closed, out_hforce, out_hclosed)
     for i in range(n):
         Ah[i] = a0 * u[i] + a2 * v[i] + a3 * a[i]
         Bh[i] = a1 * u[i] - a4 * v[i] - a5 * a[i]
@@ -191,51 +298,49 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
         for i in range(n):
             y[i] = rhs[i]
         band_solve(rows, cols, inv_diag, y, work)
-        if coupled:
-            _matvec(veh_ainv, fq, zq)
-            tq[:] = 0.0
-            for i in range(nw):
-                d = dofs[step, i]
-                ew[i] = _dot4(W[step, i], y, d)
-                ee[i] = _dot4(E[step, i], y, d)
-                for c in range(nq):
-                    tq[c] += wheel_map[i, c] * ee[i]
-            _matvec(veh_ainv, tq, tmp)
-            for i in range(nw):
-                hq = 0.0
-                for c in range(nq):
-                    hq += wheel_map[i, c] * (zq[c] + tmp[c])
-                rs[i] = ew[i] - (kp[i] + a1 * cp[i]) * hq
-            for i in range(nw):
-                acc = 0.0
-                for j in range(nw):
-                    acc += s_inv[step, i, j] * rs[j]
-                s[i] = acc
+        if coupled or nh > 0:
+            if coupled:
+                _matvec(veh_ainv, fq, zq)
+            out_passes[step] = _solve_coupling(
+                step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv, zq, H, s_inv,
+                coupled, h_dofs, h_k, h_c, h_gap, zh, Ghh, closed, s, t, beta)
             if use_z:
-                for i in range(nw):
-                    d = dofs[step, i]
-                    c0 = N0[step, i, 0] * s[i]
-                    c1 = N0[step, i, 1] * s[i]
-                    c2 = N0[step, i, 2] * s[i]
-                    c3 = N0[step, i, 3] * s[i]
-                    r0 = z_rows[z_index[d[0]]]
-                    r1 = z_rows[z_index[d[1]]]
-                    r2 = z_rows[z_index[d[2]]]
-                    r3 = z_rows[z_index[d[3]]]
-                    for j in range(n):
-                        y[j] -= c0 * r0[j] + c1 * r1[j] + c2 * r2[j] + c3 * r3[j]
+                if coupled:
+                    for i in range(nw):
+                        d = dofs[step, i]
+                        c0 = N0[step, i, 0] * s[i]
+                        c1 = N0[step, i, 1] * s[i]
+                        c2 = N0[step, i, 2] * s[i]
+                        c3 = N0[step, i, 3] * s[i]
+                        r0 = z_rows[z_index[d[0]]]
+                        r1 = z_rows[z_index[d[1]]]
+                        r2 = z_rows[z_index[d[2]]]
+                        r3 = z_rows[z_index[d[3]]]
+                        for j in range(n):
+                            y[j] -= c0 * r0[j] + c1 * r1[j] + c2 * r2[j] + c3 * r3[j]
+                for k in range(nh):
+                    ck = beta[k] - t[k]
+                    if ck != 0.0:
+                        zk = zh[k]
+                        for j in range(n):
+                            y[j] += ck * zk[j]
             else:
-                for i in range(nw):
-                    d = dofs[step, i]
-                    for b in range(4):
-                        rhs[d[b]] -= N0[step, i, b] * s[i]
+                if coupled:
+                    for i in range(nw):
+                        d = dofs[step, i]
+                        for b in range(4):
+                            rhs[d[b]] -= N0[step, i, b] * s[i]
+                for k in range(nh):
+                    rhs[h_dofs[k, 0]] += beta[k] - t[k]
+                    rhs[h_dofs[k, 1]] -= beta[k] - t[k]
                 for i in range(n):
                     y[i] = rhs[i]
                 band_solve(rows, cols, inv_diag, y, work)
-            for i in range(nw):
-                eu = _dot4(E[step, i], y, dofs[step, i])
-                for c in range(nq):
-                    fq[c] += wheel_map[i, c] * eu
+            if coupled:
+                for i in range(nw):
+                    eu = _dot4(E[step, i], y, dofs[step, i])
+                    for c in range(nq):
+                        fq[c] += wheel_map[i, c] * eu
         _matvec(veh_ainv, fq, tmp)
         for c in range(nq):
             qc = tmp[c]
@@ -254,6 +359,7 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
         _record(step, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
                 out_qdd, dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp,
                 wheel_map, coupled, static_load, out_z, out_zd, out_zdd, out_force)
+        _record_supports(step, u, v, h_dofs, h_k, h_c, h_gap, closed, out_hforce, out_hclosed)
 
 
 @numba.njit(cache=True, fastmath=True)

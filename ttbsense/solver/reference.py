@@ -31,7 +31,7 @@ def simulate_reference(infra: Infrastructure, train: Train, profile: Profile,
     if steps is not None:
         t_s = t_s[:steps]
     loads = -np.concatenate([static_wheel_loads_N(v) for v in train.vehicles])
-    u0, q0 = _static_state(infra, train, wh, settings, loads)
+    u0, q0, _ = _static_state(infra, train, wh, settings, loads)
     n, nq = infra.n_dofs, train.n_dofs
     N = n + nq
     fixed = np.concatenate([infra.fixed, np.zeros(nq, bool)])

@@ -1,0 +1,72 @@
+"""Hanging (voided) sleepers: a gap between sleeper and ballast that closes under load.
+
+The sleeper's support (ballast spring and damper, or the sleeper–deck link on the bridge) is
+unilateral: with relative displacement d = u_sleeper − u_below and gap g, it carries the force
+k·p + c·ṗ only while the penetration p = −(d + g) is positive. ``gap_m = inf`` is a fully
+unsupported sleeper; ``stiffness_factor`` < 1 a partially supported one.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from .errors import ScenarioError, check_keys, require
+
+
+@dataclass(frozen=True)
+class HangingSleepers:
+    """One sleeper or a run of consecutive sleepers with the same gap.
+
+    Sleepers are counted from the bridge's first sleeper (0 = over the left support, −1 = the
+    last one before the bridge): ``from_bridge`` and ``count``, or positions ``x_from_bridge_m``
+    (the nearest sleeper to each, bridge-local metres, negative before the bridge).
+    """
+
+    gap_m: float
+    from_bridge: int | None = None
+    count: int = 1
+    x_from_bridge_m: tuple[float, ...] = ()
+    stiffness_factor: float = 1.0
+
+    def __post_init__(self):
+        require(self.gap_m >= 0, "track.hanging_sleepers.gap_m", self.gap_m, ">= 0 m (inf: no support)")
+        require(0 < self.stiffness_factor <= 1, "track.hanging_sleepers.stiffness_factor",
+                self.stiffness_factor, "0 < factor <= 1")
+        require((self.from_bridge is None) != (len(self.x_from_bridge_m) == 0),
+                "track.hanging_sleepers", "from_bridge/x_from_bridge_m",
+                "exactly one of from_bridge (with count) or x_from_bridge_m")
+        require(isinstance(self.count, int) and self.count >= 1, "track.hanging_sleepers.count",
+                self.count, "an integer >= 1")
+        object.__setattr__(self, "x_from_bridge_m", tuple(float(x) for x in self.x_from_bridge_m))
+
+    def sleeper_indices(self, first_bridge_sleeper: int, n_sleepers: int, spacing_m: float,
+                        field: str) -> list[int]:
+        """Global sleeper indices (0 = left end of the track)."""
+        if self.from_bridge is not None:
+            idx = [first_bridge_sleeper + self.from_bridge + k for k in range(self.count)]
+        else:
+            idx = [first_bridge_sleeper + int(math.floor(x / spacing_m + 0.5)) for x in self.x_from_bridge_m]
+        bad = [i for i in idx if not 0 <= i < n_sleepers]
+        if bad:
+            lo, hi = -first_bridge_sleeper, n_sleepers - 1 - first_bridge_sleeper
+            raise ScenarioError(
+                f"{field}: sleeper {bad[0] - first_bridge_sleeper} (from the bridge) is outside the "
+                f"track; allowed: {lo} … {hi} ({lo * spacing_m:.1f} … {hi * spacing_m:.1f} m)")
+        return idx
+
+
+def hanging_from_dict(data: dict, field: str) -> HangingSleepers:
+    require(isinstance(data, dict), field, data, "a table")
+    check_keys(field, data, {f.name for f in fields(HangingSleepers)})
+    args = dict(data)
+    if args.get("gap_m") == "inf":
+        args["gap_m"] = math.inf
+    if "x_from_bridge_m" in args:
+        args["x_from_bridge_m"] = tuple(np.atleast_1d(args["x_from_bridge_m"]).tolist())
+    try:
+        return HangingSleepers(**args)
+    except TypeError as err:
+        raise ScenarioError(f"{field}: {err}") from None
