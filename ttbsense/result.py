@@ -118,6 +118,12 @@ class Result:
         """True if any wheel pulled on the rail (tensile contact force) during the crossing."""
         return any(v.contact_lost for v in self.vehicles)
 
+    def labels(self) -> dict:
+        """The crossing's flat label record (ttbsense.labels), with the seed actually drawn."""
+        from .labels import labels
+
+        return labels(self.scenario, self.irregularity_seed)
+
     def model_frequencies_hz(self, count: int = 3) -> np.ndarray:
         """Lowest natural frequencies of the whole track + bridge model (no vehicles)."""
         key = ("model_frequencies", count)
@@ -163,8 +169,12 @@ class Result:
                 "static_bending_moment_max_Nm": float(s.static_bending_moment_Nm.max()),
                 "accel_abs_max_m_s2": float(np.abs(s.accel_m_s2).max()),
             } for s in self.sections],
+            "labels": {k: (None if isinstance(v, float) and not np.isfinite(v) else v)
+                       for k, v in self.labels().items()},
+            "active_set_passes_max": self.active_set_passes_max,
             "hanging_sleepers": [{
-                "from_bridge": h.from_bridge, "x_m": h.x_m, "gap_m": h.gap_m,
+                "from_bridge": h.from_bridge, "x_m": h.x_m,
+                "gap_m": h.gap_m if np.isfinite(h.gap_m) else None,
                 "in_contact": bool(h.in_contact.any()),
                 "contact_times_s": h.contact_times_s(self.t_s),
                 "peak_force_N": float(h.force_N.max()),

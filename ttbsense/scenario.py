@@ -18,6 +18,7 @@ from .catalog import (
     get_track, get_train, get_vehicle, simply_supported,
 )
 from .damage import SupportChange, damage_from_dict
+from .environment import Environment, with_payload
 from .errors import ScenarioError, check_keys, require, unknown_name
 from .track_defects import hanging_from_dict
 from .solver.coupled import SolverSettings
@@ -85,8 +86,11 @@ class Scenario:
     sections_m: tuple[float, ...] = ()
     damage: tuple = ()                          # bridge damage (ttbsense.damage)
     hanging_sleepers: tuple = ()                # track defects (ttbsense.track_defects)
+    environment: Environment = Environment()
+    payload_kg: tuple[float, ...] = ()          # per vehicle, already applied to ``vehicles``
     name: str = "scenario"
     train_name: str | None = None
+    track_name: str | None = None
 
     def __post_init__(self):
         require(len(self.vehicles) > 0, "train.vehicles", self.vehicles, "at least one vehicle")
@@ -141,7 +145,8 @@ def load_scenario(path: str | Path) -> Scenario:
     return _from_dict(data, path.parent)
 
 
-_SECTIONS = {"name", "train", "track", "bridge", "irregularity", "geometry", "solver", "output"}
+_SECTIONS = {"name", "train", "track", "bridge", "irregularity", "geometry", "solver", "output",
+             "environment"}
 
 
 def _table(data: dict, key: str, allowed: set[str]) -> dict:
@@ -197,7 +202,7 @@ def _supports(value, length_m: float) -> tuple[Support, ...]:
 def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
     check_keys("scenario", data, _SECTIONS)
     train = _table(data, "train", {"preset", "vehicles", "sprung_mass", "speed_km_h", "speed_m_s",
-                                   "overrides"})
+                                   "overrides", "payload_kg"})
     given = [k for k in ("preset", "vehicles", "sprung_mass") if k in train]
     if len(given) != 1:
         raise ScenarioError("train: give exactly one of 'preset' (a convoy name), 'vehicles' "
@@ -215,6 +220,11 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
         vehicles = tuple(get_vehicle(v) for v in train["vehicles"])
     overrides = train.get("overrides", {})
     vehicles = tuple(_override(v, overrides, "train") for v in vehicles)
+    payload = train.get("payload_kg", 0.0)
+    payload = list(payload) if isinstance(payload, list) else [payload] * len(vehicles)
+    require(len(payload) == len(vehicles), "train.payload_kg", payload,
+            f"one number, or one per vehicle ({len(vehicles)})")
+    vehicles = tuple(with_payload(v, p) for v, p in zip(vehicles, payload))
     if ("speed_km_h" in train) == ("speed_m_s" in train):
         raise ScenarioError("train: give exactly one of 'speed_km_h' or 'speed_m_s'")
     speed = train["speed_m_s"] if "speed_m_s" in train else train["speed_km_h"] / 3.6
@@ -240,6 +250,9 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
     require(isinstance(damage_list, list), "bridge.damage", damage_list, "a list of damage tables")
     damage = tuple(damage_from_dict(d, f"bridge.damage[{i}]") for i, d in enumerate(damage_list))
 
+    env = Environment(**_table(data, "environment", _fields(Environment)))
+    if env.youngs_modulus_factor != 1.0:
+        bridge = bridge.with_(youngs_modulus_Pa=bridge.youngs_modulus_Pa * env.youngs_modulus_factor)
     irr = _table(data, "irregularity", _fields(Irregularity))
     if irr.get("file") and base_dir is not None and not Path(irr["file"]).is_absolute():
         irr["file"] = str((base_dir / irr["file"]).resolve())
@@ -252,6 +265,6 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
         vehicles=vehicles, speed_m_s=float(speed), bridge=bridge, track=track,
         irregularity=Irregularity(**irr), geometry=geometry, solver=SolverSettings(**sol),
         sections_m=tuple(float(x) for x in out.get("sections_m", ())), damage=damage,
-        hanging_sleepers=hanging,
-        name=str(data.get("name", "scenario")), train_name=train.get("preset"),
+        hanging_sleepers=hanging, environment=env, payload_kg=tuple(float(p) for p in payload),
+        name=str(data.get("name", "scenario")), train_name=train.get("preset"), track_name=preset,
     )

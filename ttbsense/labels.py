@@ -1,0 +1,76 @@
+"""The flat, typed label record of a crossing: what is wrong, and under which conditions.
+
+One scalar (or list of numbers) per field, units in the names, ready to become Parquet columns
+and Rerun properties. Damage severity is 1 − factor for a stiffness loss, the depth ratio δ for
+a crack, 1 − factor for a support (a new stiffness counts as 1 − k_new/k_old when finite).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+
+from .damage import AddedMass, Crack, StiffnessLoss, SupportChange
+from .scenario import Scenario
+
+
+def _damage_record(d, scenario: Scenario) -> dict:
+    if isinstance(d, StiffnessLoss):
+        return {"type": d.kind, "location_m": 0.5 * (d.x_start_m + d.x_end_m),
+                "extent_m": d.x_end_m - d.x_start_m, "severity": 1 - d.factor}
+    if isinstance(d, Crack):
+        return {"type": d.kind, "location_m": d.x_m, "extent_m": 2 * d.reach_m, "severity": d.depth_ratio}
+    if isinstance(d, AddedMass):
+        return {"type": d.kind, "location_m": 0.5 * (d.x_start_m + d.x_end_m),
+                "extent_m": d.x_end_m - d.x_start_m, "severity": d.mass_kg_m / scenario.bridge.mass_kg_m}
+    if isinstance(d, SupportChange):
+        factor = d.vertical_factor if d.vertical_factor is not None else 1.0
+        return {"type": d.kind, "location_m": scenario.bridge.supports[d.support].x_m,
+                "extent_m": 0.0, "severity": 1 - factor, "support": d.support}
+    raise TypeError(type(d))
+
+
+def labels(scenario: Scenario, irregularity_seed: int | None = None) -> dict:
+    """Flat label record of a scenario (the seed actually drawn can be passed from the result)."""
+    damages = [_damage_record(d, scenario) for d in scenario.damage]
+    main = max(damages, key=lambda r: r["severity"]) if damages else None
+    spacing = scenario.track.sleeper_spacing_m if scenario.track is not None else 0.0
+    hanging = []
+    for h in scenario.hanging_sleepers:
+        offsets = (range(h.from_bridge, h.from_bridge + h.count) if h.from_bridge is not None
+                   else [int(math.floor(x / spacing + 0.5)) for x in h.x_from_bridge_m])
+        hanging += [(k * spacing, h.gap_m) for k in offsets]
+    irr = scenario.irregularity
+    masses = [v.total_mass_kg for v in scenario.vehicles]
+    return {
+        "scenario": scenario.name,
+        "damaged": bool(damages),
+        "damage_count": len(damages),
+        "damage_types": ";".join(r["type"] for r in damages),
+        "damage_type": main["type"] if main else "none",
+        "damage_location_m": float(main["location_m"]) if main else float("nan"),
+        "damage_extent_m": float(main["extent_m"]) if main else 0.0,
+        "damage_severity": float(main["severity"]) if main else 0.0,
+        "damage_json": json.dumps(damages),
+        "hanging_sleeper_count": len(hanging),
+        "hanging_sleeper_positions_m": [float(x) for x, _ in hanging],   # from the bridge start
+        "hanging_sleeper_gaps_m": [float(g) for _, g in hanging],
+        "hanging_sleeper_min_gap_m": float(min((g for _, g in hanging), default=float("nan"))),
+        "temperature_C": float(scenario.environment.temperature_C),
+        "temperature_law": scenario.environment.temperature_law,
+        "bridge_youngs_modulus_factor": float(scenario.environment.youngs_modulus_factor),
+        "speed_m_s": float(scenario.speed_m_s),
+        "speed_km_h": float(scenario.speed_m_s * 3.6),
+        "vehicle_set": scenario.train_name or ",".join(v.name for v in scenario.vehicles),
+        "n_vehicles": len(scenario.vehicles),
+        "payload_kg": [float(p) for p in scenario.payload_kg] or [0.0] * len(scenario.vehicles),
+        "train_mass_kg": float(np.sum(masses)),
+        "irregularity": "file" if irr.file else (irr.psd or "smooth"),
+        "irregularity_file": irr.file or "",
+        "irregularity_seed": irregularity_seed if irregularity_seed is not None else irr.seed,
+        "bridge": scenario.bridge.name,
+        "bridge_length_m": float(scenario.bridge.length_m),
+        "track": scenario.track_name or ("none" if scenario.track is None else "custom"),
+    }
