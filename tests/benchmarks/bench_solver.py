@@ -21,13 +21,15 @@ from ttbsense.simulation import build, simulate
 from ttbsense.solver.reference import simulate_reference
 
 SCENARIOS = Path(__file__).parents[2] / "scenarios"
-CASES = {"TTB-2D example": "ttb2d_example.toml", "ICE3 8 cars, 300 km/h": "ice3_300kmh.toml"}
+CASES = {"TTB-2D example": "ttb2d_example.toml", "ICE3 8 cars, 300 km/h": "ice3_300kmh.toml",
+         "healthy track (FRA 5)": "damage_healthy_reference.toml",
+         "3 hanging sleepers, 2 mm (FRA 5)": "hanging_sleepers_before_bridge.toml"}
 
 
 def bench_case(label: str, file: str, repeat: int) -> dict:
     scenario = load_scenario(SCENARIOS / file)
     t0 = time.perf_counter()
-    first = simulate(scenario)                      # loads (or compiles) the numba kernels
+    first = simulate(scenario)
     first_s = time.perf_counter() - t0
     runs = [simulate(scenario) for _ in range(repeat)]
     best = min(runs, key=lambda r: r.wall_time_s)
@@ -35,8 +37,7 @@ def bench_case(label: str, file: str, repeat: int) -> dict:
     solve = t["setup"] + t["factorize"] + t["schur"] + t["integrate"]
     print(f"\n{label} ({file})")
     print(f"  DOFs {best.n_dofs}, steps {best.n_steps}, dt {best.dt_s * 1e3:.4f} ms")
-    print(f"  end-to-end {best.wall_time_s:.3f} s (best of {repeat}; first run in this process "
-          f"{first_s:.3f} s incl. loading the compiled kernels)")
+    print(f"  end-to-end {best.wall_time_s:.3f} s (best of {repeat}; a first run took {first_s:.3f} s)")
     print(f"    build model        {t['build'] * 1e3:8.1f} ms")
     print(f"    initial state etc. {t['setup'] * 1e3:8.1f} ms")
     print(f"    factorise          {t['factorize'] * 1e3:8.1f} ms")
@@ -64,12 +65,16 @@ def bench_baseline(case: dict, steps: int) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--baseline-steps", type=int, default=150)
     args = parser.parse_args()
     print(f"ttbsense solver benchmark on {platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} cores, Python {platform.python_version()}")
+    for file in CASES.values():                        # load the compiled kernels for every path
+        simulate(load_scenario(SCENARIOS / file))
     results = {label: bench_case(label, file, args.repeat) for label, file in CASES.items()}
+    ratio = results["3 hanging sleepers, 2 mm (FRA 5)"]["wall"] / results["healthy track (FRA 5)"]["wall"]
+    print(f"\nHanging sleepers: {ratio:.2f}x the healthy crossing (the issue allows 2x)")
     bench_baseline(results["TTB-2D example"], args.baseline_steps)
 
 
