@@ -37,8 +37,8 @@ def test_zero_gap_matches_the_healthy_track_but_releases_tension():
     for s in zero.sleepers:
         if s.hanging:
             assert s.force_N.min() >= -1e-6
-    linear = simulate(case(({"from_bridge": -3, "count": 3, "gap_m": 0.0},)).with_(hanging_sleepers=()))
-    assert linear.sleepers == ()          # nothing monitored without hanging sleepers
+    linear = simulate(case(output={"sections_m": [12.0], "sleepers_from_bridge": [-3, -2, -1]}))
+    assert min(s.force_N.min() for s in linear.sleepers) < -100.0   # healthy ballast in tension
     assert not np.all([s.in_contact.all() for s in zero.sleepers if s.hanging])
 
 

@@ -84,6 +84,7 @@ class Scenario:
     geometry: Geometry = Geometry()
     solver: SolverSettings = SolverSettings()
     sections_m: tuple[float, ...] = ()
+    sleepers_from_bridge: tuple[int, ...] = ()  # extra sleepers whose support force is recorded
     damage: tuple = ()                          # bridge damage (ttbsense.damage)
     hanging_sleepers: tuple = ()                # track defects (ttbsense.track_defects)
     environment: Environment = Environment()
@@ -260,11 +261,12 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
     sol = _table(data, "solver", _fields(SolverSettings))
     if "newmark" in sol and sol["newmark"] not in SCHEMES:
         raise unknown_name("solver.newmark", sol["newmark"], SCHEMES)
-    out = _table(data, "output", {"sections_m"})
+    out = _table(data, "output", {"sections_m", "sleepers_from_bridge"})
     return Scenario(
         vehicles=vehicles, speed_m_s=float(speed), bridge=bridge, track=track,
         irregularity=Irregularity(**irr), geometry=geometry, solver=SolverSettings(**sol),
         sections_m=tuple(float(x) for x in out.get("sections_m", ())), damage=damage,
+        sleepers_from_bridge=tuple(int(k) for k in out.get("sleepers_from_bridge", ())),
         hanging_sleepers=hanging, environment=env, payload_kg=tuple(float(p) for p in payload),
         name=str(data.get("name", "scenario")), train_name=train.get("preset"), track_name=preset,
     )

@@ -10,6 +10,7 @@ import numpy as np
 
 from .catalog import axle_layout, train_length_m
 from .geometry import Layout, track_layout, trackless_layout
+from .errors import ScenarioError
 from .irregularity import Profile, load_profile, smooth_profile, synthesize_profile
 from .model import Infrastructure, build_infrastructure
 from .postprocess import hermite_at, linear_at, moment_and_shear, quasi_static_bridge
@@ -76,7 +77,7 @@ def simulate(scenario: Scenario) -> Result:
     built = time.perf_counter()
     infra = model.infrastructure
     record = np.concatenate([infra.bridge.dof_w, infra.bridge.dof_theta,
-                             infra.sleeper_support_dofs[monitored_sleepers(infra)].ravel()])
+                             infra.sleeper_support_dofs[monitored_sleepers(infra, scenario.sleepers_from_bridge)].ravel()])
     raw = integrate_crossing(infra, model.train, model.profile, scenario.solver, record)
     solved = time.perf_counter()
     result = _package(model, raw, start)
@@ -88,17 +89,22 @@ def simulate(scenario: Scenario) -> Result:
 MONITORED_NEIGHBOURS = 3   # sleepers each side of a hanging one whose support force is kept
 
 
-def monitored_sleepers(infra: Infrastructure) -> np.ndarray:
-    """Hanging sleepers and their neighbours (global indices, sorted)."""
+def monitored_sleepers(infra: Infrastructure, extra_from_bridge=()) -> np.ndarray:
+    """Hanging sleepers, their neighbours and requested sleepers (global indices, sorted)."""
     h = infra.hanging_sleepers
-    if len(h) == 0:
-        return np.zeros(0, int)
+    n = len(infra.sleeper_support_dofs) if infra.sleeper_support_dofs is not None else 0
     near = (h[:, None] + np.arange(-MONITORED_NEIGHBOURS, MONITORED_NEIGHBOURS + 1)).ravel()
-    return np.unique(near[(near >= 0) & (near < len(infra.sleeper_support_dofs))])
+    extra = np.asarray(extra_from_bridge, int) + infra.layout.n_approach_sleepers
+    if ((extra < 0) | (extra >= n)).any():
+        raise ScenarioError(f"output.sleepers_from_bridge: got {list(extra_from_bridge)}; allowed: "
+                            f"{-infra.layout.n_approach_sleepers} … {n - 1 - infra.layout.n_approach_sleepers}")
+    idx = np.concatenate([near, extra])
+    return np.unique(idx[(idx >= 0) & (idx < n)]).astype(int)
 
 
-def _sleepers(infra: Infrastructure, raw: RawResponse, first: int) -> tuple[SleeperResponse, ...]:
-    idx = monitored_sleepers(infra)
+def _sleepers(infra: Infrastructure, raw: RawResponse, first: int,
+              extra=()) -> tuple[SleeperResponse, ...]:
+    idx = monitored_sleepers(infra, extra)
     nb = 2 * infra.bridge.n_nodes
     u = raw.u[:, nb:].reshape(len(raw.t_s), len(idx), 2)
     v = raw.v[:, nb:].reshape(len(raw.t_s), len(idx), 2)
@@ -163,5 +169,6 @@ def _package(model: Model, raw: RawResponse, start: float) -> Result:
         dt_s=raw.dt_s, bridge=bridge, sections=sections, vehicles=tuple(vehicles),
         n_dofs=raw.n_dofs, wall_time_s=time.perf_counter() - start, timings_s=raw.timings_s,
         irregularity_seed=model.profile.seed,
-        sleepers=_sleepers(infra, raw, model.layout.n_approach_sleepers),
+        sleepers=_sleepers(infra, raw, model.layout.n_approach_sleepers,
+                           model.scenario.sleepers_from_bridge),
         active_set_passes_max=int(raw.active_set_passes.max()))
