@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
+from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from ttbsense.catalog.psds import IrregularityPSD, get_psd
 from ttbsense.errors import ScenarioError, require
@@ -43,22 +43,28 @@ class Profile:
     source: str  # e.g. "psd:FRA6", "file:path", "smooth"
     seed: int | None = None
     _pchip: PchipInterpolator = field(init=False, repr=False)
+    _cubic: CubicSpline = field(init=False, repr=False)
 
     def __post_init__(self):
         x, h = _grid(self.x_m, self.elevation_m, "profile.x_m", "profile.elevation_m")
         object.__setattr__(self, "x_m", x)
         object.__setattr__(self, "elevation_m", h)
         object.__setattr__(self, "_pchip", PchipInterpolator(x, h, extrapolate=False))
+        object.__setattr__(self, "_cubic", CubicSpline(x, h, extrapolate=False))
 
-    def evaluate(self, x, derivative: int = 0) -> np.ndarray:
-        """pchip r(x) [m], dr/dx [-] or d²r/dx² [1/m] at x [m].
+    def evaluate(self, x, derivative: int = 0, method: str = "pchip") -> np.ndarray:
+        """r(x) [m], dr/dx [-] or d²r/dx² [1/m] at x [m].
 
-        Outside [x_0, x_last] the value is held at the end value and the derivatives are 0.
+        ``method``: "pchip" (shape preserving, TTB-2D's) or "cubic" (C² spline, whose second
+        derivative is continuous: the choice for r̈ = v²·r''). Outside [x_0, x_last] the value is
+        held at the end value and the derivatives are 0.
         """
         require(derivative in (0, 1, 2) and not isinstance(derivative, bool), "derivative", derivative, "0, 1 or 2")
+        require(method in ("pchip", "cubic"), "method", method, "'pchip' or 'cubic'")
         x = np.asarray(x, dtype=float)
         x0, x1 = self.x_m[0], self.x_m[-1]
-        inside = self._pchip(np.clip(x, x0, x1), derivative)
+        interp = self._pchip if method == "pchip" else self._cubic
+        inside = interp(np.clip(x, x0, x1), derivative)
         if derivative:
             return np.where((x < x0) | (x > x1), 0.0, inside)
         return np.where(x <= x0, self.elevation_m[0], np.where(x >= x1, self.elevation_m[-1], inside))

@@ -79,11 +79,13 @@ def quasi_static_bridge(infra: Infrastructure, dofs: np.ndarray, N: np.ndarray,
     return out[:nb], out[nb:]
 
 
-def hermite_at(beam: Beam, x_m: float, w: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """FE (Hermite) interpolation at track position x of a nodal field given as w, θ (n_nodes, nt)."""
+def hermite_at(beam: Beam, x_m: float, w: np.ndarray, theta: np.ndarray,
+               derivative: int = 0) -> np.ndarray:
+    """FE (Hermite) interpolation at track position x of a nodal field given as w, θ (n_nodes, nt),
+    or of its x-derivative."""
     elem, xi, _ = beam.locate(np.array([x_m]))
     e = int(elem[0])
-    N = hermite(xi, beam.element_length_m[elem], 0)[0]
+    N = hermite(xi, beam.element_length_m[elem], derivative)[0]
     return N[0] * w[e] + N[1] * theta[e] + N[2] * w[e + 1] + N[3] * theta[e + 1]
 
 

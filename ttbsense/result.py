@@ -21,6 +21,7 @@ class BridgeResponse:
     x_m: np.ndarray
     disp_m: np.ndarray
     rotation_rad: np.ndarray
+    rotation_accel_rad_s2: np.ndarray
     vel_m_s: np.ndarray
     accel_m_s2: np.ndarray
     bending_moment_Nm: np.ndarray
@@ -107,6 +108,8 @@ class Result:
     irregularity_seed: int | None
     sleepers: tuple[SleeperResponse, ...] = ()
     active_set_passes_max: int = 0
+    track: dict = field(default_factory=dict)     # extra recorded track DOFs: dofs, u, v, a
+    observations: tuple = ()                      # sensor observations (ttbsense.sensors)
     _cache: dict = field(default_factory=dict, repr=False)
 
     @property

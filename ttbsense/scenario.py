@@ -88,6 +88,8 @@ class Scenario:
     damage: tuple = ()                          # bridge damage (ttbsense.damage)
     hanging_sleepers: tuple = ()                # track defects (ttbsense.track_defects)
     environment: Environment = Environment()
+    sensors: tuple = ()                         # ttbsense.sensors.SensorSpec
+    sensor_seed: int | None = None
     payload_kg: tuple[float, ...] = ()          # per vehicle, already applied to ``vehicles``
     name: str = "scenario"
     train_name: str | None = None
@@ -147,7 +149,7 @@ def load_scenario(path: str | Path) -> Scenario:
 
 
 _SECTIONS = {"name", "train", "track", "bridge", "irregularity", "geometry", "solver", "output",
-             "environment"}
+             "environment", "sensors"}
 
 
 def _table(data: dict, key: str, allowed: set[str]) -> dict:
@@ -262,7 +264,7 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
     if "newmark" in sol and sol["newmark"] not in SCHEMES:
         raise unknown_name("solver.newmark", sol["newmark"], SCHEMES)
     out = _table(data, "output", {"sections_m", "sleepers_from_bridge"})
-    return Scenario(
+    scenario = Scenario(
         vehicles=vehicles, speed_m_s=float(speed), bridge=bridge, track=track,
         irregularity=Irregularity(**irr), geometry=geometry, solver=SolverSettings(**sol),
         sections_m=tuple(float(x) for x in out.get("sections_m", ())), damage=damage,
@@ -270,3 +272,22 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
         hanging_sleepers=hanging, environment=env, payload_kg=tuple(float(p) for p in payload),
         name=str(data.get("name", "scenario")), train_name=train.get("preset"), track_name=preset,
     )
+    return _with_sensors(scenario, _table(data, "sensors", {"layouts", "sensor", "seed"}))
+
+
+def _with_sensors(scenario: Scenario, table: dict) -> Scenario:
+    """Add the sensors of ``[sensors]``: named layouts, then individual ``[[sensors.sensor]]``."""
+    from .sensors import layout, sensor_from_dict
+
+    names = table.get("layouts", [])
+    names = [names] if isinstance(names, str) else names
+    sensors = [s for name in names for s in layout(name, scenario)]
+    extra = table.get("sensor", [])
+    require(isinstance(extra, list), "sensors.sensor", extra, "a list of sensor tables")
+    sensors += [sensor_from_dict(d, f"sensors.sensor[{i}]") for i, d in enumerate(extra)]
+    ids = [s.id for s in sensors]
+    dup = sorted({i for i in ids if ids.count(i) > 1})
+    require(not dup, "sensors", f"duplicate ids {dup}", "unique sensor ids")
+    seed = table.get("seed")
+    require(seed is None or (isinstance(seed, int) and seed >= 0), "sensors.seed", seed, "an integer >= 0")
+    return scenario.with_(sensors=tuple(sensors), sensor_seed=seed)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from dataclasses import dataclass
@@ -16,6 +17,8 @@ from .model import Infrastructure, build_infrastructure
 from .postprocess import hermite_at, linear_at, moment_and_shear, quasi_static_bridge
 from .result import BridgeResponse, Result, SectionResponse, SleeperResponse, VehicleResponse
 from .scenario import Scenario
+from .sensors.chain import observe
+from .sensors.quantities import track_dofs, validate
 from .solver.coupled import RawResponse, Train, simulate as integrate_crossing
 from .vehicle import vehicle_frequencies_hz, vehicle_model
 
@@ -76,11 +79,18 @@ def simulate(scenario: Scenario) -> Result:
     model = build(scenario)
     built = time.perf_counter()
     infra = model.infrastructure
-    record = np.concatenate([infra.bridge.dof_w, infra.bridge.dof_theta,
-                             infra.sleeper_support_dofs[monitored_sleepers(infra, scenario.sleepers_from_bridge)].ravel()])
+    for spec in scenario.sensors:
+        validate(spec, scenario, infra)
+    sensor_dofs = np.unique(np.concatenate(
+        [np.zeros(0, int)] + [track_dofs(spec, infra) for spec in scenario.sensors])).astype(int)
+    monitored = infra.sleeper_support_dofs[monitored_sleepers(infra, scenario.sleepers_from_bridge)]
+    record = np.concatenate([infra.bridge.dof_w, infra.bridge.dof_theta, monitored.ravel(), sensor_dofs])
     raw = integrate_crossing(infra, model.train, model.profile, scenario.solver, record)
     solved = time.perf_counter()
-    result = _package(model, raw, start)
+    result = _package(model, raw, start, sensor_dofs)
+    if scenario.sensors:
+        result = dataclasses.replace(result, observations=observe(result, scenario.sensors,
+                                                                  scenario.sensor_seed))
     result.timings_s.update(build=built - start, postprocess=time.perf_counter() - solved)
     log.info("%s: %d steps in %.3f s", scenario.name, result.n_steps, result.wall_time_s)
     return result
@@ -102,12 +112,19 @@ def monitored_sleepers(infra: Infrastructure, extra_from_bridge=()) -> np.ndarra
     return np.unique(idx[(idx >= 0) & (idx < n)]).astype(int)
 
 
+def _track_records(raw: RawResponse, dofs: np.ndarray) -> dict:
+    k = len(dofs)
+    cols = slice(raw.u.shape[1] - k, raw.u.shape[1])
+    return {"dofs": dofs, "u": raw.u[:, cols], "v": raw.v[:, cols], "a": raw.a[:, cols]}
+
+
 def _sleepers(infra: Infrastructure, raw: RawResponse, first: int,
               extra=()) -> tuple[SleeperResponse, ...]:
     idx = monitored_sleepers(infra, extra)
     nb = 2 * infra.bridge.n_nodes
-    u = raw.u[:, nb:].reshape(len(raw.t_s), len(idx), 2)
-    v = raw.v[:, nb:].reshape(len(raw.t_s), len(idx), 2)
+    span = slice(nb, nb + 2 * len(idx))
+    u = raw.u[:, span].reshape(len(raw.t_s), len(idx), 2)
+    v = raw.v[:, span].reshape(len(raw.t_s), len(idx), 2)
     uni = infra.hanging_sleepers[infra.unilateral]
     out = []
     for j, k in enumerate(idx):
@@ -127,17 +144,18 @@ def _sleepers(infra: Infrastructure, raw: RawResponse, first: int,
     return tuple(out)
 
 
-def _package(model: Model, raw: RawResponse, start: float) -> Result:
+def _package(model: Model, raw: RawResponse, start: float, sensor_dofs=np.zeros(0, int)) -> Result:
     infra = model.infrastructure
     beam = infra.bridge
     nb = beam.n_nodes
-    w, th = raw.u[:, :nb].T, raw.u[:, nb:].T
+    w, th = raw.u[:, :nb].T, raw.u[:, nb:2 * nb].T
     bm, shear = moment_and_shear(beam, w, th)
     sw, sth = quasi_static_bridge(infra, raw.wheels.dofs, raw.wheels.N, raw.static_wheel_load_N)
     sbm, sshear = moment_and_shear(beam, sw, sth)
     x0 = model.layout.bridge_start_m
     bridge = BridgeResponse(
-        x_m=beam.node_x_m - x0, disp_m=w, rotation_rad=th, vel_m_s=raw.v[:, :nb].T,
+        x_m=beam.node_x_m - x0, disp_m=w, rotation_rad=th, rotation_accel_rad_s2=raw.a[:, nb:2 * nb].T,
+        vel_m_s=raw.v[:, :nb].T,
         accel_m_s2=raw.a[:, :nb].T, bending_moment_Nm=bm, shear_N=shear, static_disp_m=sw,
         static_bending_moment_Nm=sbm, static_shear_N=sshear,
         frequencies_hz=infra.bridge_frequencies_hz)
@@ -145,8 +163,8 @@ def _package(model: Model, raw: RawResponse, start: float) -> Result:
         SectionResponse(
             x_m=x, disp_m=hermite_at(beam, x + x0, w, th),
             static_disp_m=hermite_at(beam, x + x0, sw, sth),
-            vel_m_s=hermite_at(beam, x + x0, raw.v[:, :nb].T, raw.v[:, nb:].T),
-            accel_m_s2=hermite_at(beam, x + x0, raw.a[:, :nb].T, raw.a[:, nb:].T),
+            vel_m_s=hermite_at(beam, x + x0, raw.v[:, :nb].T, raw.v[:, nb:2 * nb].T),
+            accel_m_s2=hermite_at(beam, x + x0, raw.a[:, :nb].T, raw.a[:, nb:2 * nb].T),
             bending_moment_Nm=linear_at(bridge.x_m, x, bm),
             static_bending_moment_Nm=linear_at(bridge.x_m, x, sbm),
             shear_N=linear_at(bridge.x_m, x, shear), static_shear_N=linear_at(bridge.x_m, x, sshear))
@@ -171,4 +189,5 @@ def _package(model: Model, raw: RawResponse, start: float) -> Result:
         irregularity_seed=model.profile.seed,
         sleepers=_sleepers(infra, raw, model.layout.n_approach_sleepers,
                            model.scenario.sleepers_from_bridge),
+        track=_track_records(raw, sensor_dofs),
         active_set_passes_max=int(raw.active_set_passes.max()))

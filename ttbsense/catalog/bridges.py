@@ -43,6 +43,7 @@ class BridgeSpec:
     damping_ratio: float
     supports: tuple[Support, ...]
     source: str = ""
+    section_depth_m: float | None = None   # for strain at the bottom fibre (sensors)
 
     def __post_init__(self):
         require(isinstance(self.name, str) and self.name != "", "bridge.name", self.name, "a non-empty string")
@@ -106,7 +107,8 @@ def continuous(length_m: float, n_spans: int) -> tuple[Support, ...]:
 BRIDGES: dict[str, BridgeSpec] = {
     "Xia2003_50m": BridgeSpec(
         "Xia2003_50m", 50.0, 35e9, 51.3, 69000.0, 0.01, simply_supported(50.0),
-        source="Xia, Zhang & De Roeck (2003); TTB-2D default bridge (A03)"),
+        source="Xia, Zhang & De Roeck (2003); TTB-2D default bridge (A03)",
+        section_depth_m=3.0),   # not in the source: a typical L/17 box girder, for strain sensors
 }
 
 

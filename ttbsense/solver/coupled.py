@@ -142,7 +142,8 @@ def wheel_kinematics(infra: Infrastructure, train: Train, t_s: np.ndarray, profi
     free = ~infra.fixed[dofs]
     N, dN, d2N = N * free, dN * free, d2N * free
     _, _, on_beam = beam.locate(x)
-    r = profile.evaluate(x)
+    method = "pchip" if compat else "cubic"
+    r = profile.evaluate(x, 0, method)
     if compat:
         # TTB-2D: backward differences in time, then each wheel's profile shifted to start at 0.
         dt = t_s[1] - t_s[0]
@@ -151,8 +152,8 @@ def wheel_kinematics(infra: Infrastructure, train: Train, t_s: np.ndarray, profi
         r = (r - r[:1]) * on_beam
         rd, rdd = rd * on_beam, rdd * on_beam
     else:
-        rd = v * profile.evaluate(x, 1)
-        rdd = v * v * profile.evaluate(x, 2)
+        rd = v * profile.evaluate(x, 1, method)
+        rdd = v * v * profile.evaluate(x, 2, method)
     return x_front, Wheels(x, on_beam, dofs, N, dN, d2N, r, rd, rdd)
 
 

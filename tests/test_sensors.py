@@ -1,0 +1,179 @@
+"""Sensors: observation operators, the measurement chain, presets, layouts and seeding."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+import pytest
+
+from ttbsense.errors import ScenarioError
+from ttbsense.scenario import Scenario
+from ttbsense.sensors import PRESETS, SensorSpec, observe
+from ttbsense.sensors.chain import ANTI_ALIAS_STOP_DB, measure
+from ttbsense.sensors.quantities import clean_signal
+from ttbsense.simulation import simulate
+
+BASE = {"train": {"preset": "Manchester_x1", "speed_km_h": 120}, "irregularity": {"psd": "FRA6", "seed": 1}}
+
+
+@lru_cache(maxsize=None)
+def crossing():
+    return simulate(Scenario.from_dict({**BASE, "sensors": {"layouts": ["drive_by", "bridge_shm", "track"],
+                                                           "seed": 5}}))
+
+
+def expected_noise(spec: SensorSpec) -> float:
+    sigma = spec.noise_density if spec.family == "position" else spec.noise_density * np.sqrt(spec.noise_bandwidth_hz)
+    q = spec.quantisation_step or 0.0
+    return np.sqrt(sigma**2 + q**2 / 12)
+
+
+@pytest.mark.parametrize("name", sorted(PRESETS))
+def test_preset_noise_level_on_a_zero_signal(name):
+    """σ(noisy − clean) = density·√bandwidth (with the ADC's step²/12) within 5 %."""
+    spec = PRESETS[name].with_(id=name, drift_per_sqrt_s=0.0, gain_error=0.0)
+    solver_rate = 4 * spec.rate_hz
+    t = np.arange(int(20000 * solver_rate / spec.rate_hz)) / solver_rate
+    obs = measure(spec, t, np.zeros_like(t), seed=1)
+    measured = np.nanstd(obs.noisy - obs.clean)
+    assert abs(measured / expected_noise(spec) - 1) < 0.05, (measured, expected_noise(spec))
+    assert spec.source                                        # every preset cites its datasheet
+
+
+def test_quantisation_step_is_range_over_codes():
+    spec = SensorSpec(id="q", kind="bridge_displacement", rate_hz=100, noise_density=1e-5,
+                      range=0.01, bits=10)
+    assert spec.quantisation_step == 2 * 0.01 / 2**10
+    t = np.arange(20000) / 400.0
+    y = measure(spec, t, 0.004 * np.sin(2 * np.pi * 0.3 * t), seed=2).noisy
+    codes = y / spec.quantisation_step
+    np.testing.assert_allclose(codes, np.round(codes), atol=1e-9)
+    clipped = measure(spec.with_(noise_density=0.0), t, 0.05 * np.sin(2 * np.pi * 0.3 * t), seed=2).noisy
+    assert np.nanmax(np.abs(clipped)) <= 0.01 + 1e-12
+
+
+def _amplitude(t, y, f):
+    return 2 * abs(np.mean(y * np.exp(-2j * np.pi * f * t)))
+
+
+def test_anti_alias_stage_attenuates_above_the_new_nyquist():
+    spec = SensorSpec(id="aa", kind="bridge_accelerometer", rate_hz=200.0)
+    t = np.arange(40000) / 1000.0
+    for f in (110.0, 150.0, 300.0):                            # above rate/2 = 100 Hz
+        obs = measure(spec, t, np.sin(2 * np.pi * f * t), seed=0)
+        assert np.abs(obs.clean[200:-200]).max() <= 10 ** (-ANTI_ALIAS_STOP_DB / 20)
+
+
+def test_in_band_tones_survive_resampling_within_1_percent():
+    spec = SensorSpec(id="ib", kind="bridge_accelerometer", rate_hz=200.0)
+    t = np.arange(40000) / 1000.0
+    for f in (2.0, 20.0, 60.0, 79.0):                          # up to 0.4·rate
+        obs = measure(spec, t, np.sin(2 * np.pi * f * t), seed=0)
+        a = _amplitude(obs.t_s[400:-400], obs.clean[400:-400], f)
+        assert abs(a - 1) <= 0.01, (f, a)
+
+
+def test_axle_box_on_a_sinusoidal_rail_of_a_very_stiff_track(tmp_path):
+    """r = A·sin(2πx/λ), track (foundation and rail bending) ×100 stiffer, so the rail deflection
+    is negligible: axle box = −A(2πv/λ)²·sin(2πx_wheel/λ) within 1 % (we get 0.2 %)."""
+    A, lam, v = 1e-3, 2.3, 30.0
+    x = np.arange(0, 200, 0.005)
+    path = tmp_path / "sine.csv"
+    np.savetxt(path, np.column_stack([x, A * np.sin(2 * np.pi * x / lam)]), delimiter=",",
+               header="x_m,r_m", comments="")
+    stiff = {k: 1e2 * v0 for k, v0 in (("pad_stiffness_N_m", 6.5e7), ("ballast_stiffness_N_m", 1.3775e8),
+                                       ("subballast_stiffness_N_m", 7.75e7), ("bridge_ballast_stiffness_N_m", 1.3775e8),
+                                       ("rail_second_moment_m4", 6.434e-5))}
+    sc = Scenario.from_dict({
+        "train": {"preset": "Manchester_x1", "speed_m_s": v},
+        "track": {"preset": "Zhai2004", "overrides": stiff},
+        "bridge": {"length_m": 12}, "irregularity": {"file": str(path)},
+        "geometry": {"approach_length_m": 6, "after_length_m": 3},
+        "solver": {"max_frequency_hz": 1000},
+        "sensors": {"sensor": [{"id": "abox", "kind": "axle_box_accelerometer", "rate_hz": 500.0}], "seed": 1},
+    })
+    r = simulate(sc)
+    obs = r.observations[0]
+    xw = np.interp(obs.t_s, r.t_s, r.vehicles[0].wheel_x_m[:, 0])
+    expected = -A * (2 * np.pi * v / lam) ** 2 * np.sin(2 * np.pi * xw / lam)
+    steady = (obs.t_s > 0.3) & (obs.t_s < obs.t_s[-1] - 0.1)
+    err = np.abs(obs.clean[steady] - expected[steady]).max()
+    assert err <= 0.01 * np.abs(expected).max()
+
+
+def test_strain_is_minus_y_moment_over_EI():
+    r = crossing()
+    spec = [s for s in r.scenario.sensors if s.id == "strain_L2"][0]
+    eps = clean_signal(spec, r)
+    sec = np.interp(spec.x_m, r.bridge.x_m, np.arange(len(r.bridge.x_m)))
+    j = int(sec)
+    f = sec - j
+    M = (1 - f) * r.bridge.bending_moment_Nm[j] + f * r.bridge.bending_moment_Nm[j + 1]
+    EI = 35e9 * 51.3
+    y = -0.5 * r.scenario.bridge.section_depth_m
+    np.testing.assert_allclose(eps, -y * M / EI, rtol=1e-12, atol=1e-18)
+    assert eps.max() > 0                                    # the bottom fibre stretches under the train
+
+
+def test_body_acceleration_is_bounce_plus_pitch_times_arm():
+    r = crossing()
+    spec = SensorSpec(id="b", kind="body_accelerometer", position_m=6.0)
+    v = r.vehicles[0]
+    np.testing.assert_allclose(clean_signal(spec, r), v.accel[:, 0] + 6.0 * v.accel[:, 3], rtol=1e-14)
+    bogie = SensorSpec(id="g", kind="bogie_accelerometer", bogie=2, position_m=-1.0)
+    np.testing.assert_allclose(clean_signal(bogie, r), v.accel[:, 2] - 1.0 * v.accel[:, 5], rtol=1e-14)
+
+
+def test_axle_box_clean_signal_is_the_wheel_acceleration():
+    r = crossing()
+    obs = {o.id: o for o in r.observations}
+    ab = obs["axle_box_acc_w1"]
+    ref = np.interp(ab.t_s, r.t_s, r.vehicles[0].wheel_accel_m_s2[:, 0])
+    assert np.corrcoef(ab.clean, ref)[0, 1] > 0.95
+
+
+def test_same_seed_same_samples_other_seed_other_noise():
+    r = crossing()
+    a, b, c = observe(r, r.scenario.sensors, 7), observe(r, r.scenario.sensors, 7), observe(r, r.scenario.sensors, 8)
+    for x, y, z in zip(a, b, c):
+        np.testing.assert_array_equal(x.noisy, y.noisy)
+        np.testing.assert_array_equal(x.clean, z.clean)
+        if x.spec.noise_density > 0:
+            assert not np.array_equal(x.noisy, z.noisy)
+        assert x.seed == 7 and z.seed == 8
+
+
+def test_dropouts_and_timing():
+    spec = SensorSpec(id="d", kind="bridge_accelerometer", rate_hz=100.0, dropout_probability=0.1,
+                      clock_offset_s=0.004)
+    t = np.arange(100000) / 1000.0
+    obs = measure(spec, t, np.sin(2 * np.pi * 1.0 * t), seed=3)
+    assert abs(np.isnan(obs.noisy).mean() - 0.1) < 0.01
+    ok = ~np.isnan(obs.noisy)
+    ok[-5:] = False                                     # the offset runs past the last step
+    np.testing.assert_allclose(obs.noisy[ok], np.sin(2 * np.pi * (obs.t_s[ok] + 0.004)), atol=1e-3)
+
+
+@pytest.mark.parametrize("sensor, match", [
+    ({"id": "x", "kind": "bridge_accelerometer", "x_m": 80.0}, r"sensors\['x'\].x_m: got 80.0"),
+    ({"id": "x", "kind": "axle_box_accelerometer", "vehicle": 3}, r"sensors\['x'\].vehicle: got 3"),
+    ({"id": "x", "kind": "axle_box_accelerometer", "wheel": 4}, r"sensors\['x'\].wheel: got 4"),
+    ({"id": "x", "kind": "bridge_accelerometr", "x_m": 1.0}, r"Did you mean 'bridge_accelerometer'"),
+    ({"id": "x", "preset": "ADXL356"}, r"Did you mean 'ADXL355'"),
+    ({"id": "x", "kind": "bridge_accelerometer", "x_m": 1.0, "rate_hz": 5000.0}, r"rate_hz: got 5000"),
+    ({"id": "x", "kind": "sleeper_accelerometer", "sleeper_from_bridge": -999}, r"sleeper_from_bridge: got -999"),
+])
+def test_bad_placement_names_the_sensor_and_field(sensor, match):
+    with pytest.raises(ScenarioError, match=match):
+        simulate(Scenario.from_dict({**BASE, "bridge": {"length_m": 12},
+                                     "geometry": {"approach_length_m": 6, "after_length_m": 3},
+                                     "sensors": {"sensor": [sensor]}}))
+
+
+def test_layouts_place_sensors_where_the_issue_says():
+    sc = crossing().scenario
+    ids = {s.id: s for s in sc.sensors}
+    assert {"body_acc", "bogie1_acc", "axle_box_acc_w1", "speed", "gnss"} <= ids.keys()
+    assert [ids[f"bridge_acc_{k}"].x_m for k in ("L4", "L2", "3L4")] == [12.5, 25.0, 37.5]
+    assert ids["strain_L2"].x_m == 25.0 and ids["tilt_left"].x_m == 0.0 and ids["tilt_right"].x_m == 50.0

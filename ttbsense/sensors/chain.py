@@ -1,0 +1,166 @@
+"""The measurement chain: from the clean quantity at the solver rate to what a sensor records.
+
+Each stage is a small pure function; ``observe`` runs them in order for every sensor and keeps
+the clean signal at the sensor rate beside the noisy one. Noise comes from a generator seeded per
+crossing and per sensor id, so a new realisation needs no new solve.
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from scipy import signal
+from scipy.interpolate import make_interp_spline
+
+from ..errors import ScenarioError
+from .quantities import clean_signal
+from .spec import SensorSpec
+
+ANTI_ALIAS_PASS = 0.4     # passband edge, fraction of the sensor rate
+ANTI_ALIAS_RIPPLE_DB = 0.02
+ANTI_ALIAS_STOP_DB = 60.0  # attenuation from the sensor's Nyquist frequency up (one pass)
+
+
+@dataclass(frozen=True, eq=False)
+class Observation:
+    """One sensor's record: nominal sample times, clean and noisy samples, in ``unit``."""
+
+    spec: SensorSpec
+    t_s: np.ndarray
+    clean: np.ndarray
+    noisy: np.ndarray
+    seed: int
+
+    @property
+    def id(self) -> str:
+        return self.spec.id
+
+    @property
+    def unit(self) -> str:
+        return self.spec.unit
+
+
+@lru_cache(maxsize=64)
+def anti_alias_filter(solver_rate_hz: float, rate_hz: float) -> np.ndarray:
+    """Chebyshev II low-pass (sos): ≤ 0.02 dB droop below 0.4·rate, ≥ 60 dB from rate/2 up."""
+    nyq = solver_rate_hz / 2
+    stop = rate_hz / 2
+    if stop >= 0.98 * nyq:
+        return np.zeros((0, 6))                       # the sensor is as fast as the solver
+    order, wn = signal.cheb2ord(ANTI_ALIAS_PASS * rate_hz, stop, ANTI_ALIAS_RIPPLE_DB,
+                                ANTI_ALIAS_STOP_DB, fs=solver_rate_hz)
+    return signal.cheby2(order, ANTI_ALIAS_STOP_DB, wn, fs=solver_rate_hz, output="sos")
+
+
+@lru_cache(maxsize=64)
+def _butter(order: int, cutoff_hz: float, kind: str, rate_hz: float) -> np.ndarray:
+    return signal.butter(order, cutoff_hz, kind, fs=rate_hz, output="sos")
+
+
+def band_limit(x: np.ndarray, solver_rate_hz: float, spec: SensorSpec) -> np.ndarray:
+    """The sensor's own response: causal Butterworth low-pass (order 2) and high-pass (order 1)."""
+    nyq = solver_rate_hz / 2
+    y = x
+    if spec.bandwidth_hz is not None and spec.bandwidth_hz < 0.9 * nyq:
+        y = signal.sosfilt(_butter(2, spec.bandwidth_hz, "lowpass", solver_rate_hz), y)
+    if spec.highpass_hz is not None:
+        y = signal.sosfilt(_butter(1, spec.highpass_hz, "highpass", solver_rate_hz), y)
+    return y
+
+
+def resample(t_s: np.ndarray, X: np.ndarray, sos: np.ndarray):
+    """Anti-alias (zero phase) the rows of X (m, nt) and return a cubic spline of them in time."""
+    Y = signal.sosfiltfilt(sos, X, axis=1) if len(sos) else X
+    return make_interp_spline(t_s, Y.T, k=3)
+
+
+def add_noise(x: np.ndarray, spec: SensorSpec, rng: np.random.Generator) -> np.ndarray:
+    """Gain error and bias, white noise (σ = density·√bandwidth; GNSS: σ per fix) and drift."""
+    sigma = spec.noise_density if spec.family == "position" else spec.noise_density * np.sqrt(spec.noise_bandwidth_hz)
+    y = (1 + spec.gain_error) * x + spec.bias
+    if sigma > 0:
+        y = y + sigma * rng.standard_normal(len(y))
+    if spec.drift_per_sqrt_s > 0:
+        y = y + spec.drift_per_sqrt_s * np.sqrt(1 / spec.rate_hz) * np.cumsum(rng.standard_normal(len(y)))
+    return y
+
+
+def digitise(x: np.ndarray, spec: SensorSpec, rng: np.random.Generator) -> np.ndarray:
+    """Clip at ±range, quantise with step 2·range/2^bits, drop samples (NaN)."""
+    y = np.clip(x, -spec.range, spec.range)
+    step = spec.quantisation_step
+    if step is not None:
+        y = np.round(y / step) * step
+    if spec.dropout_probability > 0:
+        y = np.where(rng.random(len(y)) < spec.dropout_probability, np.nan, y)
+    return y
+
+
+def sensor_seed(seed: int, sensor_id: str) -> np.random.SeedSequence:
+    """Seed of one sensor: the crossing's seed and a stable hash of the sensor id."""
+    return np.random.SeedSequence([seed, zlib.crc32(sensor_id.encode())])
+
+
+def _sample_times(spec: SensorSpec, t_s: np.ndarray, rng: np.random.Generator):
+    n = int(np.floor((t_s[-1] - t_s[0]) * spec.rate_hz + 1e-9)) + 1
+    nominal = t_s[0] + np.arange(n) / spec.rate_hz
+    if spec.clock_offset_s == 0 and spec.jitter_s == 0:
+        return nominal, None
+    actual = nominal + spec.clock_offset_s + spec.jitter_s * rng.standard_normal(n)
+    return nominal, np.clip(actual, t_s[0], t_s[-1])
+
+
+def measure_all(specs, t_s: np.ndarray, cleans, seed: int) -> tuple[Observation, ...]:
+    """Run the chain for sensors whose clean signals at the solver times are ``cleans``.
+
+    Sensors with the same rate share one anti-alias pass and one spline over all their signals.
+    """
+    solver_rate = 1.0 / (t_s[1] - t_s[0])
+    out = [None] * len(specs)
+    rates = {}
+    for j, spec in enumerate(specs):
+        if spec.rate_hz > solver_rate * (1 + 1e-9):
+            raise ScenarioError(
+                f"sensors[{spec.id!r}].rate_hz: got {spec.rate_hz}; allowed: <= the solver rate "
+                f"{solver_rate:.6g} Hz (raise solver.max_frequency_hz to sample faster)")
+        rates.setdefault(spec.rate_hz, []).append(j)
+    for rate, members in rates.items():
+        rows, banded_row = [], {}
+        for j in members:
+            rows.append(np.asarray(cleans[j], float))
+            b = band_limit(rows[-1], solver_rate, specs[j])
+            if b is not rows[-1]:
+                banded_row[j] = len(rows)
+                rows.append(b)
+        spline = resample(t_s, np.vstack(rows), anti_alias_filter(round(solver_rate, 6), rate))
+        clean_row, k = {}, 0
+        for j in members:
+            clean_row[j] = k
+            k += 2 if j in banded_row else 1
+        nominal = None
+        for j in members:
+            spec = specs[j]
+            rng = np.random.default_rng(sensor_seed(seed, spec.id))
+            times, actual = _sample_times(spec, t_s, rng)
+            if nominal is None or len(nominal) != len(times):
+                nominal, values = times, spline(times)
+            ideal = values[:, clean_row[j]]
+            col = banded_row.get(j, clean_row[j])
+            raw = values[:, col] if actual is None else spline(actual)[:, col]
+            out[j] = Observation(spec, nominal, ideal, digitise(add_noise(raw, spec, rng), spec, rng), seed)
+    return tuple(out)
+
+
+def measure(spec: SensorSpec, t_s: np.ndarray, clean: np.ndarray, seed: int) -> Observation:
+    """Run the chain on one clean signal sampled at the solver times ``t_s``."""
+    return measure_all([spec], t_s, [clean], seed)[0]
+
+
+def observe(result, sensors, seed: int | None = None) -> tuple[Observation, ...]:
+    """Observations of all sensors on a crossing; the seed actually used is recorded in each."""
+    if seed is None:
+        seed = int(np.random.SeedSequence().entropy % 2**63)
+    return measure_all(list(sensors), result.t_s, [clean_signal(s, result) for s in sensors], seed)

@@ -1,0 +1,53 @@
+"""Reusable sensor layouts, placed from the scenario (bridge length, first vehicle)."""
+
+from __future__ import annotations
+
+from ..errors import unknown_name
+from .presets import PRESETS
+from .spec import SensorSpec
+
+
+def _from(preset: str, **fields) -> SensorSpec:
+    return PRESETS[preset].with_(**fields)
+
+
+def drive_by(scenario) -> tuple[SensorSpec, ...]:
+    """Onboard the first vehicle: car-body (at the CG), front-bogie and front axle-box
+    accelerometers, tachometer and GNSS."""
+    sensors = [_from("ADXL355", id="body_acc", kind="body_accelerometer"),
+               _from("ADXL372_axle_box", id="axle_box_acc_w1", wheel=0),
+               _from("wheel_tachometer", id="speed"),
+               _from("smartphone_GNSS", id="gnss")]
+    if hasattr(scenario.vehicles[0], "bogie_spacing_m"):
+        sensors.insert(1, _from("ADXL355", id="bogie1_acc", kind="bogie_accelerometer", bogie=1))
+    return tuple(sensors)
+
+
+def bridge_shm(scenario) -> tuple[SensorSpec, ...]:
+    """Bridge monitoring: accelerometers at L/4, L/2, 3L/4, a strain gauge and an LVDT at L/2,
+    inclinometers over both end supports."""
+    L = scenario.bridge.length_m
+    acc = tuple(_from("PCB_393B04", id=f"bridge_acc_{name}", x_m=x)
+                for name, x in (("L4", L / 4), ("L2", L / 2), ("3L4", 3 * L / 4)))
+    return acc + (
+        _from("foil_gauge_24bit", id="strain_L2", x_m=L / 2),
+        _from("LVDT", id="disp_L2", x_m=L / 2),
+        _from("MEMS_inclinometer", id="tilt_left", x_m=0.0),
+        _from("MEMS_inclinometer", id="tilt_right", x_m=L),
+    )
+
+
+def track(scenario) -> tuple[SensorSpec, ...]:
+    """Track-side: rail and sleeper accelerometers 3 m before the bridge (hanging-sleeper work)."""
+    return (_from("ADXL372_axle_box", id="rail_acc_m3", kind="rail_accelerometer", x_m=-3.0),
+            _from("ADXL355", id="sleeper_acc_m5", kind="sleeper_accelerometer", sleeper_from_bridge=-5,
+                  range=8 * 9.81))
+
+
+LAYOUTS = {"drive_by": drive_by, "bridge_shm": bridge_shm, "track": track}
+
+
+def layout(name: str, scenario) -> tuple[SensorSpec, ...]:
+    if name not in LAYOUTS:
+        raise unknown_name("sensors.layouts", name, LAYOUTS)
+    return LAYOUTS[name](scenario)

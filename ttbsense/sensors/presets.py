@@ -1,0 +1,46 @@
+"""Sensor presets from datasheets (damage_sensors_notes.md §D). Override any field per sensor."""
+
+from __future__ import annotations
+
+from .spec import SensorSpec
+
+G = 9.81
+
+PRESETS: dict[str, SensorSpec] = {p.preset: p for p in (
+    SensorSpec(
+        id="preset", kind="body_accelerometer", preset="ADXL355",
+        rate_hz=250.0, bandwidth_hz=62.5, noise_density=25e-6 * G, range=2 * G, bits=20,
+        source="Analog Devices ADXL355: ±2 g, 20-bit, 25 µg/√Hz; LPF at ODR/4"),
+    SensorSpec(
+        id="preset", kind="axle_box_accelerometer", preset="ADXL372_axle_box",
+        rate_hz=400.0, bandwidth_hz=200.0, noise_density=5.3e-3 * G, range=200 * G, bits=12,
+        source="Analog Devices ADXL372 high-g MEMS: ±200 g, 12-bit (100 mg/LSB), 5.3 mg/√Hz"),
+    SensorSpec(
+        id="preset", kind="bridge_accelerometer", preset="PCB_393B04",
+        rate_hz=200.0, bandwidth_hz=450.0, highpass_hz=0.06, noise_density=3e-6 * G / 450**0.5,
+        range=5 * G, bits=24,
+        source="PCB 393B04 IEPE seismic: ±5 g, 0.06–450 Hz, 3 µg rms broadband; 24-bit DAQ "
+               "(KW51 bridge instrumentation)"),
+    SensorSpec(
+        id="preset", kind="strain_gauge", preset="foil_gauge_24bit",
+        rate_hz=200.0, bandwidth_hz=100.0, noise_density=0.1e-6, range=2000e-6, bits=24,
+        source="350 Ω foil gauge (e.g. CEA-06-250UN-350) with a 24-bit bridge amplifier: "
+               "~1 µε resolution over 100 Hz"),
+    SensorSpec(
+        id="preset", kind="bridge_displacement", preset="LVDT",
+        rate_hz=100.0, bandwidth_hz=50.0, noise_density=1e-6 / 50**0.5, range=10e-3, bits=16,
+        source="LVDT ±10 mm, 16-bit, ~1 µm resolution over 50 Hz"),
+    SensorSpec(
+        id="preset", kind="gnss", preset="smartphone_GNSS",
+        rate_hz=1.0, noise_density=4.0, drift_per_sqrt_s=0.2,
+        source="Smartphone GNSS: 1 Hz fixes within 10 m about 95 % of the time "
+               "(Int. J. Navig. Obs. 2017, 6750346): σ ≈ 4 m, slowly wandering bias"),
+    SensorSpec(
+        id="preset", kind="tachometer", preset="wheel_tachometer",
+        rate_hz=10.0, noise_density=0.05 / 5**0.5, gain_error=0.005,
+        source="Wheel tachometer / odometry: 0.5 % scale error, ~0.05 m/s speed noise"),
+    SensorSpec(
+        id="preset", kind="inclinometer", preset="MEMS_inclinometer",
+        rate_hz=100.0, bandwidth_hz=20.0, noise_density=2e-6 / 20**0.5, range=0.05, bits=20,
+        source="MEMS inclinometer: ~2 µrad resolution over 20 Hz (monitoring grade)"),
+)}
