@@ -109,6 +109,9 @@ def clean_signal(spec: SensorSpec, result) -> np.ndarray:
     if spec.where in ("rail", "sleeper"):
         tr = result.track
         dofs = track_dofs(spec, result.infrastructure)
+        if not tr or not np.isin(dofs, tr["dofs"]).all():
+            raise ScenarioError(f"sensors[{spec.id!r}]: the crossing did not record the track under "
+                                "this sensor; put the sensor in the scenario before simulating")
         cols = [int(np.flatnonzero(tr["dofs"] == d)[0]) for d in dofs]
         if spec.where == "sleeper":
             return tr["a"][:, cols[0]]
