@@ -94,6 +94,7 @@ class Scenario:
     name: str = "scenario"
     train_name: str | None = None
     track_name: str | None = None
+    source: dict | None = dataclasses.field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
         require(len(self.vehicles) > 0, "train.vehicles", self.vehicles, "at least one vehicle")
@@ -114,8 +115,21 @@ class Scenario:
                 d.check(field, self.bridge.length_m)
 
     def with_(self, **changes) -> Scenario:
-        """Copy with fields replaced (validated)."""
-        return dataclasses.replace(self, **changes)
+        """Copy with fields replaced (validated); the stored TOML source no longer applies."""
+        return dataclasses.replace(self, source=None, **changes)
+
+    def to_toml(self) -> str | None:
+        """The scenario as a loadable TOML file, if it was built from a file or dict."""
+        import tomli_w
+
+        return None if self.source is None else tomli_w.dumps(self.source)
+
+    def digest(self) -> str:
+        """SHA-256 of the scenario's full SI description (stable across runs)."""
+        import hashlib
+        import json
+
+        return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True, default=str).encode()).hexdigest()
 
     @classmethod
     def from_dict(cls, data: dict[str, Any], base_dir: Path | None = None) -> Scenario:
@@ -130,9 +144,11 @@ class Scenario:
             if isinstance(obj, (tuple, list)):
                 return [plain(o) for o in obj]
             if isinstance(obj, float) and math.isinf(obj):
-                return "rigid"
+                return "inf"
             return obj
-        return plain(self)
+        data = plain(self)
+        data.pop("source", None)
+        return data
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -272,7 +288,11 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
         hanging_sleepers=hanging, environment=env, payload_kg=tuple(float(p) for p in payload),
         name=str(data.get("name", "scenario")), train_name=train.get("preset"), track_name=preset,
     )
-    return _with_sensors(scenario, _table(data, "sensors", {"layouts", "sensor", "seed"}))
+    scenario = _with_sensors(scenario, _table(data, "sensors", {"layouts", "sensor", "seed"}))
+    source = dict(data)
+    if irr.get("file"):
+        source["irregularity"] = {**data.get("irregularity", {}), "file": irr["file"]}
+    return dataclasses.replace(scenario, source=source)
 
 
 def _with_sensors(scenario: Scenario, table: dict) -> Scenario:

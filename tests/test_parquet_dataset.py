@@ -1,0 +1,135 @@
+"""Parquet datasets: written atomically, read back identically by pyarrow, polars and DuckDB."""
+
+from __future__ import annotations
+
+import json
+import tomllib
+from functools import lru_cache
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from ttbsense.dataset import open_dataset
+from ttbsense.scenario import Scenario
+from ttbsense.simulation import simulate
+from ttbsense.writers.parquet import CARD_KEY, Crossing, write_dataset, write_fields
+
+
+def scenario(speed_km_h, seed, damage=()):
+    return Scenario.from_dict({
+        "name": f"short_{speed_km_h}",
+        "train": {"preset": "Manchester_x1", "speed_km_h": speed_km_h},
+        "bridge": {"length_m": 12, "damage": list(damage)},
+        "irregularity": {"psd": "FRA5", "seed": seed},
+        "geometry": {"approach_length_m": 6, "after_length_m": 3},
+        "sensors": {"layouts": ["drive_by", "bridge_shm"], "seed": seed},
+    })
+
+
+@lru_cache(maxsize=None)
+def crossings():
+    crack = [{"type": "crack", "x_m": 6.0, "depth_ratio": 0.3, "section_depth_m": 1.0}]
+    return [Crossing(0, "train", simulate(scenario(120, 1))),
+            Crossing(1, "train", simulate(scenario(100, 2, crack))),
+            Crossing(2, "test", simulate(scenario(140, 3)))]
+
+
+@pytest.fixture(scope="module")
+def root(tmp_path_factory):
+    return write_dataset(tmp_path_factory.mktemp("ds") / "short", crossings(), name="short test set",
+                         shard_size=1)
+
+
+def observation(c: Crossing, sensor: str):
+    return {o.id: o for o in c.result.observations}[sensor]
+
+
+def test_layout_card_and_metadata(root):
+    files = sorted(p.name for p in (root / "data").glob("*.parquet"))
+    assert files == ["test-00000-of-00001.parquet", "train-00000-of-00002.parquet", "train-00001-of-00002.parquet"]
+    readme = (root / "README.md").read_text()
+    assert readme.startswith("---\nconfigs:") and "path: data/train-*.parquet" in readme
+    card = json.loads(pq.ParquetFile(root / "data" / files[0]).metadata.metadata[CARD_KEY.encode()])
+    assert card["n_crossings"] == 3 and card["splits"] == {"train": 2, "test": 1}
+    assert open_dataset(root).card == card
+
+
+def test_signals_equal_the_in_memory_observations_pyarrow(root):
+    d = open_dataset(root)
+    ids = [s for s in d.sensors()["sensor_id"].to_pylist()]
+    noisy, clean = d.signals(), d.signals(clean=True)
+    for i, c in enumerate(crossings()):
+        for s in ids:
+            o = observation(c, s)
+            n = len(o.noisy)
+            np.testing.assert_array_equal(noisy[s][i, :n], o.noisy.astype(np.float32))
+            np.testing.assert_array_equal(clean[s][i, :n], o.clean.astype(np.float32))
+            assert np.isnan(noisy[s][i, n:]).all()                 # shorter crossings are padded
+    t = d.table(columns=["crossing_id", "body_acc_n_samples", "body_acc_t0_s"])
+    assert t["body_acc_n_samples"].to_pylist() == [len(observation(c, "body_acc").noisy) for c in crossings()]
+
+
+def test_polars_and_duckdb_read_the_same_values(root):
+    polars = pytest.importorskip("polars")
+    duckdb = pytest.importorskip("duckdb")
+    c1 = crossings()[1]
+    df = open_dataset(root).polars("train").filter(polars.col("crossing_id") == 1).collect()
+    np.testing.assert_array_equal(df["strain_L2"].to_numpy()[0][: len(observation(c1, "strain_L2").noisy)],
+                                  observation(c1, "strain_L2").noisy.astype(np.float32))
+    assert df["damage_type"][0] == "crack"
+    t = duckdb.sql(f"SELECT crossing_id, bridge_acc_L2 FROM read_parquet('{root}/data/*.parquet') "
+                   "ORDER BY crossing_id").to_arrow_table()
+    a = t["bridge_acc_L2"].combine_chunks().flatten().to_numpy().reshape(t.num_rows, -1)
+    for i, c in enumerate(crossings()):
+        o = observation(c, "bridge_acc_L2")
+        np.testing.assert_array_equal(a[i, : len(o.noisy)], o.noisy.astype(np.float32))
+
+
+def test_huggingface_datasets_finds_the_splits(root):
+    datasets = pytest.importorskip("datasets")
+    if not hasattr(datasets, "load_dataset"):          # the repo's own datasets/ folder, not HF
+        pytest.skip("Hugging Face datasets is not installed")
+    dd = datasets.load_dataset("parquet", data_dir=str(root))
+    assert set(dd) == {"train", "test"} and dd["train"].num_rows == 2
+
+
+def test_crossings_table_has_labels_seeds_and_the_scenario(root):
+    t = open_dataset(root).crossings().to_pylist()
+    assert [r["crossing_id"] for r in t] == [0, 1, 2]
+    assert t[1]["damaged"] and t[1]["damage_type"] == "crack" and t[1]["damage_location_m"] == 6.0
+    assert t[0]["irregularity_seed"] == 1 and t[2]["sensor_seed"] == 3 and t[2]["speed_km_h"] == 140
+    for row, c in zip(t, crossings()):
+        again = Scenario.from_dict(tomllib.loads(row["scenario_toml"]))
+        assert again.digest() == row["scenario_hash"] == c.result.scenario.digest()
+
+
+def test_sensors_table(root):
+    s = {r["sensor_id"]: r for r in open_dataset(root).sensors().to_pylist()}
+    assert s["strain_L2"]["unit"] == "m/m" and s["strain_L2"]["x_m"] == 6.0
+    assert s["body_acc"]["rerun_entity_path"] == "/sensors/accel/body_acc"
+    assert s["bridge_acc_L2"]["preset"] == "PCB_393B04" and s["bridge_acc_L2"]["rate_hz"] == 200.0
+
+
+def test_a_crash_while_writing_leaves_no_partial_shard(tmp_path, monkeypatch):
+    import ttbsense.writers.parquet as writer
+
+    real = pq.write_table
+
+    def broken(table, where, **kw):
+        real(table.slice(0, 0), where, **kw)                   # something is on disk...
+        raise OSError("disk full")                            # ...and then the write fails
+
+    monkeypatch.setattr(writer.pq, "write_table", broken)
+    with pytest.raises(OSError):
+        write_dataset(tmp_path / "broken", crossings())
+    left = [p for p in (tmp_path / "broken").rglob("*") if p.is_file()]
+    assert left == []
+
+
+def test_full_field_export(tmp_path):
+    r = crossings()[0].result
+    t = pq.read_table(write_fields(r, tmp_path / "f.parquet"))
+    u = t["bridge_disp_m"].combine_chunks().flatten().to_numpy().reshape(t.num_rows, -1)
+    np.testing.assert_allclose(u, r.bridge.disp_m.T.astype(np.float32))
+    assert json.loads(t.schema.metadata[b"ttbsense.bridge_x_m"]) == r.bridge.x_m.tolist()

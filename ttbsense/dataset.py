@@ -1,0 +1,65 @@
+"""Read a ttbsense Parquet dataset: labels as tables, signals as numpy arrays."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.dataset as ds
+import pyarrow.parquet as pq
+
+from .errors import ScenarioError, unknown_name
+from .writers.parquet import CARD_KEY
+
+
+class Dataset:
+    """A dataset directory written by ``ttbsense.writers.parquet.write_dataset``."""
+
+    def __init__(self, root: str | Path):
+        self.root = Path(root)
+        if not (self.root / "crossings.parquet").is_file():
+            raise ScenarioError(f"dataset: {str(self.root)!r} has no crossings.parquet")
+
+    @property
+    def card(self) -> dict:
+        return json.loads(pq.ParquetFile(self.root / "crossings.parquet").metadata.metadata[CARD_KEY.encode()])
+
+    def crossings(self) -> pa.Table:
+        return pq.read_table(self.root / "crossings.parquet")
+
+    def sensors(self) -> pa.Table:
+        return pq.read_table(self.root / "sensors.parquet")
+
+    def table(self, split: str | None = None, columns: list[str] | None = None,
+              filter=None) -> pa.Table:
+        """Signals table (pyarrow), optionally one split, some columns and a pyarrow filter."""
+        data = ds.dataset(sorted((self.root / "data").glob("*.parquet")), format="parquet")
+        expr = ds.field("split") == split if split else None
+        if filter is not None:
+            expr = filter if expr is None else expr & filter
+        return data.to_table(columns=columns, filter=expr).sort_by("crossing_id")
+
+    def signals(self, sensors: list[str] | None = None, split: str | None = None, filter=None,
+                clean: bool = False) -> dict[str, np.ndarray]:
+        """{sensor id: (n_crossings, n_samples) float32}, crossings in id order."""
+        ids = [str(s) for s in self.sensors()["sensor_id"].to_pylist()]
+        for s in sensors or []:
+            if s not in ids:
+                raise unknown_name("dataset sensors", s, ids)
+        names = [f"{s}_clean" if clean else s for s in (sensors or ids)]
+        tbl = self.table(split, ["crossing_id", *names], filter)
+        return {s: tbl[n].combine_chunks().flatten().to_numpy().reshape(tbl.num_rows, -1)
+                for s, n in zip(sensors or ids, names)}
+
+    def polars(self, split: str | None = None):
+        """A lazy polars frame over the signal shards."""
+        import polars as pl
+
+        frame = pl.scan_parquet(str(self.root / "data" / "*.parquet"))
+        return frame.filter(pl.col("split") == split) if split else frame
+
+
+def open_dataset(root: str | Path) -> Dataset:
+    return Dataset(root)

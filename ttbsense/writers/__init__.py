@@ -1,0 +1,1 @@
+"""Writers: Parquet datasets and Rerun recordings of crossings."""

@@ -1,0 +1,247 @@
+"""Parquet datasets: one row per crossing, labels beside fixed-size float32 sensor arrays.
+
+Layout of a dataset directory (the layout ML tools read without glue):
+
+- ``data/{split}-{i:05d}-of-{n:05d}.parquet``: per crossing the key labels and, per sensor,
+  ``{id}`` (noisy) and ``{id}_clean`` as ``FixedSizeList<float32, n>`` (NaN after the crossing's
+  own ``{id}_n_samples`` when crossings differ in length), the first sample time ``{id}_t0_s``;
+  zstd, byte-stream-split floats, small row groups for random access;
+- ``crossings.parquet``: every label, seeds, scenario hash, the scenario as TOML and JSON,
+  solver settings and the ttbsense version;
+- ``sensors.parquet``: id, kind, family, unit, rate, samples, preset, location, Rerun entity path;
+- ``README.md``: the dataset card (YAML ``configs:`` for Hugging Face ``datasets``); the same card
+  as JSON in every file's key/value metadata (``ttbsense.dataset_card``).
+
+Every file is written atomically (temporary file, then rename): a failure leaves no partial shard.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.compute
+import pyarrow.parquet as pq
+
+from .. import __version__
+from ..atomic import atomic_path, write_text
+
+CARD_KEY = "ttbsense.dataset_card"
+ROWS_PER_GROUP = 10
+
+
+@dataclass(frozen=True, eq=False)
+class Crossing:
+    """One crossing to write: its id, split and result (with observations)."""
+
+    crossing_id: int
+    split: str
+    result: object
+
+
+def _jsonable(v):
+    if isinstance(v, float) and not math.isfinite(v):
+        return None if math.isnan(v) else ("inf" if v > 0 else "-inf")
+    if isinstance(v, dict):
+        return {k: _jsonable(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_jsonable(x) for x in v]
+    return v
+
+
+def entity_path(spec) -> str:
+    """Where the sensor lives in the Rerun recording."""
+    return f"/sensors/{spec.family}/{spec.id}"
+
+
+def sensors_table(specs, n_samples: dict[str, int]) -> pa.Table:
+    rows = []
+    for s in specs:
+        rows.append({
+            "sensor_id": s.id, "kind": s.kind, "family": s.family, "unit": s.unit, "direction": "vertical",
+            "rate_hz": float(s.rate_hz), "n_samples": int(n_samples[s.id]), "preset": s.preset or "",
+            "vehicle": s.vehicle if s.where in ("vehicle", "wheel") else None,
+            "wheel": s.wheel if s.where == "wheel" else None,
+            "position_m": s.position_m if s.where == "vehicle" else None,
+            "x_m": s.x_m, "sleeper_from_bridge": s.sleeper_from_bridge, "y_m": s.y_m,
+            "noise_density": s.noise_density, "range": s.range if math.isfinite(s.range) else None,
+            "bits": s.bits, "source": s.source, "rerun_entity_path": entity_path(s),
+        })
+    return pa.Table.from_pylist(rows)
+
+
+def crossings_table(crossings: list[Crossing]) -> pa.Table:
+    rows = []
+    for c in crossings:
+        r = c.result
+        sc = r.scenario
+        obs_seed = r.observations[0].seed if r.observations else None
+        rows.append({
+            "crossing_id": c.crossing_id, "split": c.split,
+            **{k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in r.labels().items()},
+            "sensor_seed": obs_seed, "scenario_hash": sc.digest(),
+            "scenario_toml": sc.to_toml() or "", "scenario_json": json.dumps(_jsonable(sc.to_dict())),
+            "solver_json": json.dumps(dataclasses.asdict(sc.solver)), "dt_s": r.dt_s,
+            "n_steps": r.n_steps, "contact_lost": r.contact_lost, "ttbsense_version": __version__,
+        })
+    tbl = pa.Table.from_pylist(rows)
+    return tbl
+
+
+KEY_LABELS = ["crossing_id", "split", "damaged", "damage_type", "damage_location_m", "damage_severity",
+              "hanging_sleeper_count", "speed_km_h", "temperature_C", "vehicle_set"]
+
+
+def signals_table(crossings: list[Crossing], specs, n_samples: dict[str, int],
+                  labels: pa.Table) -> pa.Table:
+    """Key labels and one FixedSizeList<float32> column per sensor channel (noisy, clean)."""
+    ids = pa.array([c.crossing_id for c in crossings])
+    rows = pa.compute.index_in(ids, labels["crossing_id"])
+    tbl = labels.take(rows).select(KEY_LABELS)
+    for s in specs:
+        n = n_samples[s.id]
+        noisy = np.full((len(crossings), n), np.nan, np.float32)
+        clean = np.full((len(crossings), n), np.nan, np.float32)
+        t0 = np.zeros(len(crossings))
+        counts = np.zeros(len(crossings), np.int32)
+        for i, c in enumerate(crossings):
+            o = {ob.id: ob for ob in c.result.observations}[s.id]
+            k = min(n, len(o.noisy))
+            noisy[i, :k], clean[i, :k] = o.noisy[:k], o.clean[:k]
+            t0[i], counts[i] = o.t_s[0], k
+        for name, arr in ((s.id, noisy), (f"{s.id}_clean", clean)):
+            field = pa.field(name, pa.list_(pa.float32(), n), metadata={"unit": s.unit, "rate_hz": str(s.rate_hz)})
+            tbl = tbl.append_column(field, pa.FixedSizeListArray.from_arrays(pa.array(arr.reshape(-1)), n))
+        tbl = tbl.append_column(f"{s.id}_t0_s", pa.array(t0))
+        tbl = tbl.append_column(f"{s.id}_n_samples", pa.array(counts))
+    return tbl
+
+
+def _write(table: pa.Table, path: Path, card: dict, float_lists=()) -> None:
+    table = table.replace_schema_metadata({CARD_KEY: json.dumps(card)})
+    strings = [c for c in table.column_names if pa.types.is_string(table.schema.field(c).type)]
+    with atomic_path(path) as tmp:
+        pq.write_table(table, tmp, compression="zstd", compression_level=3,
+                       row_group_size=ROWS_PER_GROUP, use_dictionary=strings,
+                       column_encoding={f"{c}.list.element": "BYTE_STREAM_SPLIT" for c in float_lists} or None)
+
+
+def dataset_card(name: str, crossings: list[Crossing], specs, n_samples: dict[str, int],
+                 splits: dict[str, int], description: str = "") -> dict:
+    return {
+        "name": name, "generator": f"ttbsense {__version__}", "description": description,
+        "splits": splits, "n_crossings": len(crossings),
+        "sensors": [{"id": s.id, "kind": s.kind, "unit": s.unit, "rate_hz": s.rate_hz,
+                     "n_samples": n_samples[s.id]} for s in specs],
+        "conventions": "SI units; displacement positive up; strain positive in tension; contact "
+                       "force positive in compression; time in seconds from the start of the crossing",
+        "seeds": "irregularity and sensor noise seeds per crossing in crossings.parquet",
+    }
+
+
+def _card_markdown(card: dict, splits: dict[str, int]) -> str:
+    configs = "\n".join(f"      - split: {s}\n        path: data/{s}-*.parquet" for s in splits)
+    sensor_rows = "\n".join(f"| `{s['id']}` | {s['kind']} | {s['unit']} | {s['rate_hz']:g} | {s['n_samples']} |"
+                            for s in card["sensors"])
+    return f"""---
+configs:
+  - config_name: signals
+    data_files:
+{configs}
+    default: true
+  - config_name: crossings
+    data_files: crossings.parquet
+  - config_name: sensors
+    data_files: sensors.parquet
+---
+
+# {card['name']}
+
+{card['description'] or 'Simulated train crossings of a railway bridge with labelled sensor signals.'}
+
+Generated by {card['generator']}: a 2D train–track–bridge interaction solver (Newmark time
+integration, bonded wheels, TTB-2D's model) and a sensor measurement chain. {card['n_crossings']}
+crossing(s); splits: {', '.join(f'{k} ({v})' for k, v in splits.items())}.
+
+## Files
+
+- `data/{{split}}-{{i:05d}}-of-{{n:05d}}.parquet`: one row per crossing. Key labels (`crossing_id`,
+  `split`, `damaged`, `damage_type`, `damage_location_m`, `damage_severity`,
+  `hanging_sleeper_count`, `speed_km_h`, `temperature_C`, `vehicle_set`) and per sensor: `{{id}}`
+  (the noisy record, float32 array), `{{id}}_clean` (the same sensor without noise, bias, drift,
+  quantisation or dropouts; anti-aliased and resampled alike), `{{id}}_t0_s` (time of sample 0) and
+  `{{id}}_n_samples` (valid samples; NaN pads the rest). Sample k is at `t0 + k / rate_hz`.
+- `crossings.parquet`: every label of each crossing (damage, hanging sleepers, temperature,
+  speed, vehicles, payload, irregularity and its seed), the sensor seed, the scenario hash and the
+  full scenario as TOML (`scenario_toml`, loadable by `ttbsense run`) and JSON.
+- `sensors.parquet`: sensor id, kind, unit, rate, samples, preset, location, noise level and the
+  Rerun entity path.
+
+## Sensors
+
+| id | kind | unit | rate [Hz] | samples |
+|---|---|---|---|---|
+{sensor_rows}
+
+## Conventions
+
+{card['conventions']}. {card['seeds']}. Missing samples (dropouts) are NaN.
+"""
+
+
+def write_dataset(root: str | Path, crossings: list[Crossing], *, name: str = "ttbsense dataset",
+                  description: str = "", shard_size: int = 500, fields: bool = False) -> Path:
+    """Write (or overwrite) a dataset directory from crossings that carry observations."""
+    root = Path(root)
+    specs = crossings[0].result.scenario.sensors
+    ids = [s.id for s in specs]
+    for c in crossings:
+        got = [o.id for o in c.result.observations]
+        if got != ids:
+            raise ValueError(f"crossing {c.crossing_id}: sensors {got} differ from the dataset's {ids}")
+    n_samples = {s: max(len({o.id: o for o in c.result.observations}[s].noisy) for c in crossings) for s in ids}
+    splits: dict[str, list[Crossing]] = {}
+    for c in crossings:
+        splits.setdefault(c.split, []).append(c)
+    counts = {k: len(v) for k, v in splits.items()}
+    card = dataset_card(name, crossings, specs, n_samples, counts, description)
+    lists = [c for s in ids for c in (s, f"{s}_clean")]
+    labels = crossings_table(crossings)
+    for split, members in splits.items():
+        n_files = -(-len(members) // shard_size)
+        for i in range(n_files):
+            part = members[i * shard_size:(i + 1) * shard_size]
+            _write(signals_table(part, specs, n_samples, labels),
+                   root / "data" / f"{split}-{i:05d}-of-{n_files:05d}.parquet", card, lists)
+    _write(labels, root / "crossings.parquet", card)
+    _write(sensors_table(specs, n_samples), root / "sensors.parquet", card)
+    if fields:
+        for c in crossings:
+            write_fields(c.result, root / "fields" / f"crossing-{c.crossing_id:05d}.parquet")
+    write_text(root / "README.md", _card_markdown(card, counts))
+    return root
+
+
+def write_fields(result, path: str | Path) -> Path:
+    """Full-field export of one crossing: one row per time step with the bridge displacement,
+    bending moment, shear and acceleration at every node and every wheel's contact force."""
+    b = result.bridge
+    wheels = np.hstack([v.contact_force_N for v in result.vehicles])
+    cols = {"t_s": pa.array(result.t_s), "x_front_m": pa.array(result.x_front_m)}
+    for name, field in (("bridge_disp_m", b.disp_m), ("bridge_bending_moment_Nm", b.bending_moment_Nm),
+                        ("bridge_shear_N", b.shear_N), ("bridge_accel_m_s2", b.accel_m_s2)):
+        flat = np.ascontiguousarray(field.T, np.float32)
+        cols[name] = pa.FixedSizeListArray.from_arrays(pa.array(flat.reshape(-1)), flat.shape[1])
+    cols["contact_force_N"] = pa.FixedSizeListArray.from_arrays(
+        pa.array(np.ascontiguousarray(wheels, np.float32).reshape(-1)), wheels.shape[1])
+    table = pa.table(cols).replace_schema_metadata({
+        "ttbsense.bridge_x_m": json.dumps(b.x_m.tolist()), "ttbsense.scenario_hash": result.scenario.digest()})
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        pq.write_table(table, tmp, compression="zstd")
+    return path
