@@ -83,13 +83,23 @@ def crossings_table(crossings: list[Crossing]) -> pa.Table:
         obs_seed = r.observations[0].seed if r.observations else None
         rows.append({
             "crossing_id": c.crossing_id, "split": c.split,
-            **{k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in r.labels().items()},
+            **r.labels(),
             "sensor_seed": obs_seed, "scenario_hash": sc.digest(),
             "scenario_toml": sc.to_toml() or "", "scenario_json": json.dumps(_jsonable(sc.to_dict())),
             "solver_json": json.dumps(dataclasses.asdict(sc.solver)), "dt_s": r.dt_s,
             "n_steps": r.n_steps, "contact_lost": r.contact_lost, "ttbsense_version": __version__,
         })
-    tbl = pa.Table.from_pylist(rows)
+    return _settle_types(pa.Table.from_pylist(rows))
+
+
+def _settle_types(tbl: pa.Table) -> pa.Table:
+    """Give all-null columns the type they have when filled, so every shard has one schema."""
+    for i, field in enumerate(tbl.schema):
+        if pa.types.is_null(field.type):
+            name = field.name
+            kind = pa.int64() if name.endswith("seed") else pa.string() if name.endswith(("_json", "_toml")) \
+                else pa.float64()
+            tbl = tbl.set_column(i, name, tbl.column(i).cast(kind))
     return tbl
 
 
@@ -131,11 +141,11 @@ def _write(table: pa.Table, path: Path, card: dict, float_lists=()) -> None:
                        column_encoding={f"{c}.list.element": "BYTE_STREAM_SPLIT" for c in float_lists} or None)
 
 
-def dataset_card(name: str, crossings: list[Crossing], specs, n_samples: dict[str, int],
+def dataset_card(name: str, crossings, specs, n_samples: dict[str, int],
                  splits: dict[str, int], description: str = "") -> dict:
     return {
         "name": name, "generator": f"ttbsense {__version__}", "description": description,
-        "splits": splits, "n_crossings": len(crossings),
+        "splits": splits, "n_crossings": sum(splits.values()),
         "sensors": [{"id": s.id, "kind": s.kind, "unit": s.unit, "rate_hz": s.rate_hz,
                      "n_samples": n_samples[s.id]} for s in specs],
         "conventions": "SI units; displacement positive up; strain positive in tension; contact "
@@ -194,36 +204,56 @@ crossing(s); splits: {', '.join(f'{k} ({v})' for k, v in splits.items())}.
 """
 
 
-def write_dataset(root: str | Path, crossings: list[Crossing], *, name: str = "ttbsense dataset",
-                  description: str = "", shard_size: int = 500, fields: bool = False) -> Path:
-    """Write (or overwrite) a dataset directory from crossings that carry observations."""
-    root = Path(root)
+def sample_counts(crossings: list[Crossing]) -> dict[str, int]:
+    """Samples per sensor: the longest record among the crossings."""
+    specs = crossings[0].result.scenario.sensors
+    return {s.id: max(len({o.id: o for o in c.result.observations}[s.id].noisy) for c in crossings)
+            for s in specs}
+
+
+def write_shard(root: Path, split: str, index: int, n_files: int, crossings: list[Crossing],
+                n_samples: dict[str, int], card: dict) -> pa.Table:
+    """Write one signal shard atomically; returns the crossings (labels) table of its rows."""
     specs = crossings[0].result.scenario.sensors
     ids = [s.id for s in specs]
     for c in crossings:
         got = [o.id for o in c.result.observations]
         if got != ids:
             raise ValueError(f"crossing {c.crossing_id}: sensors {got} differ from the dataset's {ids}")
-    n_samples = {s: max(len({o.id: o for o in c.result.observations}[s].noisy) for c in crossings) for s in ids}
+    labels = crossings_table(crossings)
+    _write(signals_table(crossings, specs, n_samples, labels),
+           root / "data" / f"{split}-{index:05d}-of-{n_files:05d}.parquet", card,
+           [c for s in ids for c in (s, f"{s}_clean")])
+    return labels
+
+
+def write_metadata(root: Path, labels: pa.Table, specs, n_samples: dict[str, int], card: dict) -> None:
+    """crossings.parquet, sensors.parquet and the README.md dataset card."""
+    _write(labels.sort_by("crossing_id"), root / "crossings.parquet", card)
+    _write(sensors_table(specs, n_samples), root / "sensors.parquet", card)
+    write_text(root / "README.md", _card_markdown(card, card["splits"]))
+
+
+def write_dataset(root: str | Path, crossings: list[Crossing], *, name: str = "ttbsense dataset",
+                  description: str = "", shard_size: int = 500, fields: bool = False) -> Path:
+    """Write (or overwrite) a dataset directory from crossings that carry observations."""
+    root = Path(root)
+    specs = crossings[0].result.scenario.sensors
+    n_samples = sample_counts(crossings)
     splits: dict[str, list[Crossing]] = {}
     for c in crossings:
         splits.setdefault(c.split, []).append(c)
-    counts = {k: len(v) for k, v in splits.items()}
-    card = dataset_card(name, crossings, specs, n_samples, counts, description)
-    lists = [c for s in ids for c in (s, f"{s}_clean")]
-    labels = crossings_table(crossings)
+    card = dataset_card(name, crossings, specs, n_samples, {k: len(v) for k, v in splits.items()}, description)
+    tables = []
     for split, members in splits.items():
         n_files = -(-len(members) // shard_size)
         for i in range(n_files):
-            part = members[i * shard_size:(i + 1) * shard_size]
-            _write(signals_table(part, specs, n_samples, labels),
-                   root / "data" / f"{split}-{i:05d}-of-{n_files:05d}.parquet", card, lists)
-    _write(labels, root / "crossings.parquet", card)
-    _write(sensors_table(specs, n_samples), root / "sensors.parquet", card)
+            tables.append(write_shard(root, split, i, n_files, members[i * shard_size:(i + 1) * shard_size],
+                                      n_samples, card))
+    write_metadata(root, pa.concat_tables(tables, promote_options="permissive"), specs, n_samples, card)
     if fields:
         for c in crossings:
             write_fields(c.result, root / "fields" / f"crossing-{c.crossing_id:05d}.parquet")
-    write_text(root / "README.md", _card_markdown(card, counts))
     return root
 
 
