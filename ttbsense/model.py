@@ -151,7 +151,10 @@ def beam_frequencies_hz(K: sp.spmatrix, M: sp.spmatrix, fixed: np.ndarray, count
     if n > 4 * count + 20:
         shift = -1e-3 * abs(Kf.diagonal()).max() / max(abs(Mf.diagonal()).max(), 1e-30)
         shift = max(shift, -1.0)
-        lam = spla.eigsh(Kf, k=count, M=Mf, sigma=shift, return_eigenvectors=False)
+        # A fixed start vector: ARPACK's default is random, which would make the damping (and so
+        # every response) depend on what ran before in the process.
+        v0 = np.ones(n)
+        lam = spla.eigsh(Kf, k=count, M=Mf, sigma=shift, return_eigenvectors=False, v0=v0)
     else:
         lam = scipy.linalg.eigh(Kf.toarray(), Mf.toarray(), eigvals_only=True)[:count]
     return np.sqrt(np.clip(np.sort(lam), 0, None)) / (2 * np.pi)

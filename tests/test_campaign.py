@@ -1,0 +1,126 @@
+"""Campaigns: reproducible from the seed, the same whichever executor, resumable, fault tolerant."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+import ttbsense.campaign as campaign
+from ttbsense.campaign import generate, load_recipe, plan, recipe_from_dict
+from ttbsense.dataset import open_dataset
+
+SMOKE = Path(__file__).parents[1] / "datasets" / "smoke.toml"
+
+
+def data_bytes(root: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted((root / "data").glob("*.parquet"))}
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory):
+    root = tmp_path_factory.mktemp("serial")
+    generate(load_recipe(SMOKE), root, workers=1, progress=False)
+    return root
+
+
+def test_smoke_recipe_writes_a_complete_dataset(serial):
+    d = open_dataset(serial)
+    recipe = load_recipe(SMOKE)
+    assert d.crossings().num_rows == recipe.crossings * recipe.noise_realisations
+    assert sorted(d.crossings()["crossing_id"].to_pylist()) == list(range(12))
+    assert sum(d.card["splits"].values()) == 12
+    m = pq.read_table(serial / "manifest.parquet").to_pylist()
+    assert {r["status"] for r in m} == {"done"} and len(m) == 6
+
+
+def test_noise_realisations_share_the_solve(serial):
+    d = open_dataset(serial)
+    clean, noisy = d.signals(["bridge_acc_L2"], clean=True)["bridge_acc_L2"], d.signals(["bridge_acc_L2"])["bridge_acc_L2"]
+    np.testing.assert_array_equal(clean[0], clean[1])              # crossings 0 and 1 = solve 0
+    assert not np.array_equal(noisy[0], noisy[1])
+
+
+def test_process_pool_gives_byte_identical_data(serial, tmp_path):
+    generate(load_recipe(SMOKE), tmp_path, workers=2, progress=False)
+    assert data_bytes(tmp_path) == data_bytes(serial)
+
+
+def test_other_seed_other_parameters_and_noise(serial, tmp_path):
+    r = dataclasses.replace(load_recipe(SMOKE), seed=8, crossings=2)
+    a, b = plan(load_recipe(SMOKE)), plan(r)
+    assert a[0].scenario["train"]["speed_km_h"] != b[0].scenario["train"]["speed_km_h"]
+    assert a[0].sensor_seeds != b[0].sensor_seeds
+
+
+def test_kill_and_resume_completes_without_duplicates(serial, tmp_path, monkeypatch):
+    real = campaign._write_manifest
+    calls = {"n": 0}
+
+    def dies_after_first_shard(root, rows):
+        real(root, rows)
+        calls["n"] += 1
+        if calls["n"] == 1:
+            raise KeyboardInterrupt                           # killed between shards
+
+    monkeypatch.setattr(campaign, "_write_manifest", dies_after_first_shard)
+    with pytest.raises(KeyboardInterrupt):
+        generate(load_recipe(SMOKE), tmp_path, workers=1, progress=False)
+    monkeypatch.setattr(campaign, "_write_manifest", real)
+    ran = []
+    original = campaign.run_task
+    monkeypatch.setattr(campaign, "run_task", lambda t: ran.append(t.solve) or original(t))
+    generate(load_recipe(SMOKE), tmp_path, workers=1, progress=False)
+    assert sorted(ran) == [2, 3, 4, 5]                        # the first shard was not redone
+    ids = open_dataset(tmp_path).crossings()["crossing_id"].to_pylist()
+    assert sorted(ids) == list(range(12)) and len(set(ids)) == 12
+    assert data_bytes(tmp_path) == data_bytes(serial)
+
+
+def test_a_failing_crossing_is_recorded_not_fatal(tmp_path, monkeypatch):
+    original = campaign.run_task
+
+    def flaky(task):
+        return "RuntimeError: boom" if task.solve == 1 else original(task)
+
+    monkeypatch.setattr(campaign, "run_task", flaky)
+    summary = generate(load_recipe(SMOKE), tmp_path, workers=1, progress=False)
+    assert summary["failed"] == 1
+    m = {r["solve"]: r for r in pq.read_table(tmp_path / "manifest.parquet").to_pylist()}
+    assert m[1]["status"] == "failed" and "boom" in m[1]["error"]
+    assert 2 not in open_dataset(tmp_path).crossings()["crossing_id"].to_pylist()   # solve 1 = ids 2, 3
+
+
+def test_split_fractions_and_hold_out():
+    base = {"train": {"preset": "Manchester_x1", "speed_km_h": 100}, "bridge": {"length_m": 12}}
+    r = recipe_from_dict({"base": base, "crossings": 2000, "seed": 1,
+                          "parameters": {"train.speed_km_h": {"uniform": [80, 160]}},
+                          "splits": {"train": 0.7, "validation": 0.2, "test": 0.1}})
+    splits = [t.splits[0] for t in plan(r)]
+    for name, frac in (("train", 0.7), ("validation", 0.2), ("test", 0.1)):
+        assert abs(splits.count(name) / len(splits) - frac) < 0.03
+    held = recipe_from_dict({"base": base, "crossings": 300, "seed": 1,
+                             "parameters": {"train.speed_km_h": {"uniform": [80, 160]}},
+                             "splits": {"hold_out": "train.speed_km_h", "test": [140, 160]}})
+    for t in plan(held):
+        assert (t.splits[0] == "test") == (t.scenario["train"]["speed_km_h"] >= 140)
+
+
+def test_recipe_errors_are_reported_before_any_work(tmp_path):
+    with pytest.raises(Exception, match=r"unknown key 'crossing'.*Did you mean 'crossings'"):
+        recipe_from_dict({"base": {}, "crossing": 3})
+    bad = recipe_from_dict({"base": {"train": {"preset": "Manchester_x1", "speed_km_h": 100}},
+                            "parameters": {"bridge.length_m": {"uniform": [-5, -1]}}})
+    with pytest.raises(Exception, match=r"crossing 0: .*length_m"):
+        generate(bad, tmp_path, progress=False)
+    assert not (tmp_path / "data").exists()
+
+
+def test_dask_local_cluster_gives_the_same_rows(serial, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False) as cluster:
+        generate(load_recipe(SMOKE), tmp_path, scheduler=cluster.scheduler_address, progress=False)
+    assert data_bytes(tmp_path) == data_bytes(serial)

@@ -1,0 +1,406 @@
+"""Campaigns: labelled datasets from recipes — sampled scenarios, solved in parallel, written as
+Parquet shards with a manifest, reproducible from one seed and resumable after a kill.
+
+A recipe (``datasets/*.toml``) names a base scenario and how to vary it:
+
+- ``[parameters]``: dotted scenario keys → a value or a distribution table
+  (``{uniform = [a, b]}``, ``{normal = [μ, σ], min = …, max = …}`` (truncated), ``{loguniform = [a, b]}``,
+  ``{integers = [a, b]}`` (inclusive), ``{choice = [...], weights = [...]}``, ``{grid = [...]}``);
+- ``sampling = "random"`` (``crossings`` draws), ``"grid"`` (product of the grid lists) or ``"zip"``;
+- ``[[damage]]`` / ``[[hanging_sleepers]]``: present with ``probability``, fields as distributions
+  (stiffness loss: ``location_m``, ``extent_m``, ``severity`` = 1 − factor; crack: ``x_m``,
+  ``depth_ratio``, ``section_depth_m``; hanging sleepers: ``from_bridge``, ``count``, ``gap_m``);
+- ``[splits]``: fractions (``train = 0.8`` …) or a hold-out rule (``hold_out = "train.speed_km_h"``,
+  ``test = [150, 170]``: crossings whose value lies in the range go to ``test``);
+- ``noise_realisations``: sensor noise draws per solve (no new solve for each).
+
+Seeds: ``SeedSequence(seed).spawn(n_solves)``; each child draws the parameters, the irregularity
+seed and the sensor seeds of its solve, so a crossing does not depend on the worker that ran it.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import itertools
+import json
+import logging
+import math
+import time
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from .atomic import atomic_path
+from .errors import ScenarioError, check_keys, require, unknown_name
+from .scenario import Scenario
+from .writers.parquet import (Crossing, _write, crossings_table, dataset_card, signals_table,
+                              write_metadata)
+
+log = logging.getLogger(__name__)
+
+RECIPE_KEYS = {"name", "description", "base", "sampling", "crossings", "seed", "parameters", "damage",
+               "hanging_sleepers", "splits", "noise_realisations", "sensors", "shard_size"}
+DISTRIBUTIONS = {"uniform", "normal", "loguniform", "integers", "choice", "grid"}
+
+
+def draw(spec, rng: np.random.Generator, field: str):
+    """One value of a recipe distribution (a plain value is fixed)."""
+    if not isinstance(spec, dict):
+        return spec
+    kinds = [k for k in spec if k in DISTRIBUTIONS]
+    if len(kinds) != 1:
+        bad = [k for k in spec if k not in DISTRIBUTIONS | {"min", "max", "weights"}]
+        if bad:
+            raise unknown_name(f"{field}", bad[0], DISTRIBUTIONS)
+        return spec                                           # a plain table value
+    kind = kinds[0]
+    arg = spec[kind]
+    if kind == "uniform":
+        return float(rng.uniform(*arg))
+    if kind == "loguniform":
+        return float(np.exp(rng.uniform(np.log(arg[0]), np.log(arg[1]))))
+    if kind == "integers":
+        return int(rng.integers(arg[0], arg[1] + 1))
+    if kind == "choice":
+        w = spec.get("weights")
+        p = None if w is None else np.asarray(w, float) / np.sum(w)
+        return arg[int(rng.choice(len(arg), p=p))]
+    if kind == "normal":
+        lo, hi = spec.get("min", -math.inf), spec.get("max", math.inf)
+        for _ in range(10000):                                 # truncated by rejection
+            x = float(rng.normal(*arg))
+            if lo <= x <= hi:
+                return x
+        raise ScenarioError(f"{field}: the truncated normal {arg} in [{lo}, {hi}] has no mass")
+    raise ScenarioError(f"{field}: 'grid' values need sampling = \"grid\" or \"zip\"")
+
+
+def _set(data: dict, dotted: str, value) -> None:
+    keys = dotted.split(".")
+    node = data
+    for k in keys[:-1]:
+        node = node.setdefault(k, {})
+    node[keys[-1]] = value
+
+
+def _get(data: dict, dotted: str):
+    node = data
+    for k in dotted.split("."):
+        node = node[k]
+    return node
+
+
+@dataclass(frozen=True)
+class Task:
+    """One solve: its scenario (as a TOML-like dict), the crossings it yields and their seeds."""
+
+    solve: int
+    crossing_ids: tuple[int, ...]
+    splits: tuple[str, ...]
+    scenario: dict
+    sensor_seeds: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class Recipe:
+    name: str
+    description: str
+    base: dict
+    sampling: str
+    crossings: int
+    seed: int
+    parameters: dict
+    damage: tuple
+    hanging_sleepers: tuple
+    splits: dict
+    noise_realisations: int
+    shard_size: int
+
+
+def load_recipe(path: str | Path) -> Recipe:
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(f"recipe file: {str(path)!r} does not exist")
+    data = tomllib.loads(path.read_text())
+    return recipe_from_dict(data, path.parent)
+
+
+def recipe_from_dict(data: dict, base_dir: Path | None = None) -> Recipe:
+    check_keys("recipe", data, RECIPE_KEYS)
+    base = data.get("base", {})
+    if isinstance(base, str):
+        base_path = (base_dir / base) if base_dir else Path(base)
+        if not base_path.is_file():
+            raise ScenarioError(f"recipe.base: {base!r} does not exist")
+        base_dir_scenario = base_path.parent
+        base = tomllib.loads(base_path.read_text())
+        irr = base.get("irregularity", {})
+        if irr.get("file") and not Path(irr["file"]).is_absolute():
+            irr["file"] = str((base_dir_scenario / irr["file"]).resolve())
+    base = copy.deepcopy(base)
+    if "sensors" in data:
+        base["sensors"] = data["sensors"]
+    sampling = data.get("sampling", "random")
+    require(sampling in ("random", "grid", "zip"), "recipe.sampling", sampling, "'random', 'grid' or 'zip'")
+    splits = data.get("splits", {"train": 1.0})
+    r = Recipe(name=data.get("name", "campaign"), description=data.get("description", ""), base=base,
+               sampling=sampling, crossings=int(data.get("crossings", 1)), seed=int(data.get("seed", 0)),
+               parameters=dict(data.get("parameters", {})), damage=tuple(data.get("damage", ())),
+               hanging_sleepers=tuple(data.get("hanging_sleepers", ())), splits=splits,
+               noise_realisations=int(data.get("noise_realisations", 1)),
+               shard_size=int(data.get("shard_size", 100)))
+    require(r.crossings >= 1, "recipe.crossings", r.crossings, ">= 1")
+    require(r.noise_realisations >= 1, "recipe.noise_realisations", r.noise_realisations, ">= 1")
+    return r
+
+
+def _grid_points(recipe: Recipe) -> list[dict]:
+    keys = [k for k, v in recipe.parameters.items() if isinstance(v, dict) and "grid" in v]
+    lists = [recipe.parameters[k]["grid"] for k in keys]
+    if recipe.sampling == "zip":
+        n = {len(v) for v in lists}
+        require(len(n) <= 1, "recipe.parameters", "grid lists of lengths " + str(sorted(n)),
+                "equal lengths with sampling = 'zip'")
+        combos = list(zip(*lists)) if lists else [()]
+    else:
+        combos = list(itertools.product(*lists))
+    return [dict(zip(keys, c)) for c in combos]
+
+
+def _damage(entry: dict, rng, field: str) -> dict | None:
+    entry = dict(entry)
+    p = entry.pop("probability", 1.0)
+    if rng.random() >= p:
+        return None
+    kind = entry.pop("type", "stiffness_loss")
+    values = {k: draw(v, rng, f"{field}.{k}") for k, v in entry.items()}
+    if kind == "stiffness_loss":
+        check_keys(field, values, {"location_m", "extent_m", "severity"})
+        c, e = values["location_m"], values.get("extent_m", 2.0)
+        return {"type": kind, "x_start_m": c - e / 2, "x_end_m": c + e / 2, "factor": 1 - values["severity"]}
+    return {"type": kind, **values}
+
+
+def _split_of(recipe: Recipe, scenario: dict, u: float) -> str:
+    rule = recipe.splits
+    if "hold_out" in rule:
+        value = _get(scenario, rule["hold_out"])
+        for name, rng_ in rule.items():
+            if name != "hold_out" and rng_[0] <= value <= rng_[1]:
+                return name
+        return "train"
+    names = list(rule)
+    edges = np.cumsum([rule[n] for n in names])
+    require(abs(edges[-1] - 1) < 1e-9, "recipe.splits", rule, "fractions that sum to 1")
+    return names[int(np.searchsorted(edges, u, side="right"))] if u < edges[-1] else names[-1]
+
+
+def plan(recipe: Recipe) -> list[Task]:
+    """All solves of a recipe, in order, with their parameters and seeds (no solving)."""
+    points = _grid_points(recipe) if recipe.sampling in ("grid", "zip") else [{}] * recipe.crossings
+    children = np.random.SeedSequence(recipe.seed).spawn(len(points))
+    tasks = []
+    for i, (point, child) in enumerate(zip(points, children)):
+        rng = np.random.default_rng(child)
+        data = copy.deepcopy(recipe.base)
+        for key, spec in recipe.parameters.items():
+            value = point[key] if key in point else draw(spec, rng, f"recipe.parameters.{key!r}")
+            _set(data, key, value)
+        damage = [d for j, e in enumerate(recipe.damage)
+                  if (d := _damage(e, rng, f"recipe.damage[{j}]")) is not None]
+        if damage:
+            data.setdefault("bridge", {})["damage"] = data.get("bridge", {}).get("damage", []) + damage
+        hanging = []
+        for j, e in enumerate(recipe.hanging_sleepers):
+            e = dict(e)
+            if rng.random() < e.pop("probability", 1.0):
+                hanging.append({k: draw(v, rng, f"recipe.hanging_sleepers[{j}].{k}") for k, v in e.items()})
+        if hanging:
+            data.setdefault("track", {})["hanging_sleepers"] = hanging
+        irr = data.setdefault("irregularity", {})
+        if irr.get("psd", "smooth") != "smooth" and not irr.get("file"):
+            irr["seed"] = int(child.generate_state(1, np.uint32)[0])
+        data["name"] = f"{recipe.name}-{i:05d}"
+        k = recipe.noise_realisations
+        seeds = tuple(int(s) for s in child.generate_state(k + 1, np.uint32)[1:])
+        split = _split_of(recipe, data, float(rng.random()))
+        tasks.append(Task(i, tuple(range(i * k, (i + 1) * k)), (split,) * k, data, seeds))
+    return tasks
+
+
+def validate(recipe: Recipe, tasks: list[Task]) -> dict:
+    """Build every scenario before any work; estimate time and size."""
+    from .simulation import layout_of
+
+    samples = 0
+    for t in tasks:
+        try:
+            sc = Scenario.from_dict(t.scenario)
+        except ScenarioError as err:
+            raise ScenarioError(f"recipe {recipe.name!r}, crossing {t.solve}: {err}") from None
+        duration = layout_of(sc).travel_m / sc.speed_m_s
+        samples += sum(int(duration * s.rate_hz) + 1 for s in sc.sensors) * len(t.crossing_ids)
+    n = sum(len(t.crossing_ids) for t in tasks)
+    return {"solves": len(tasks), "crossings": n, "estimated_cpu_s": 0.4 * len(tasks),
+            "estimated_bytes": 8 * samples}
+
+
+@dataclass(frozen=True, eq=False)
+class LiteResult:
+    """What a worker sends back: enough to write a dataset row (no model matrices)."""
+
+    scenario: Scenario
+    observations: tuple
+    label_record: dict
+    dt_s: float
+    n_steps: int
+    contact_lost: bool
+
+    def labels(self) -> dict:
+        return self.label_record
+
+
+def run_task(task: Task):
+    """Solve one task and draw its noise realisations; errors come back as strings."""
+    from .sensors import observe
+    from .simulation import simulate
+
+    try:
+        sc = Scenario.from_dict(task.scenario)
+        r = simulate(sc)
+        out = []
+        for cid, split, seed in zip(task.crossing_ids, task.splits, task.sensor_seeds):
+            obs = observe(r, sc.sensors, seed)
+            out.append(Crossing(cid, split, LiteResult(sc, obs, r.labels(), r.dt_s, r.n_steps, r.contact_lost)))
+        return out
+    except Exception as err:                                   # recorded, not fatal
+        return f"{type(err).__name__}: {err}"
+
+
+def _executor(workers: int, scheduler: str | None):
+    if scheduler:
+        from dask.distributed import Client
+
+        client = Client(scheduler)
+        return lambda fn, items: client.map(fn, items), client
+    if workers <= 1:
+        return lambda fn, items: map(fn, items), None
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"))
+    return lambda fn, items: pool.map(fn, items), pool
+
+
+def _gather(results):
+    """Results in order, whether they are values or (Dask) futures."""
+    for r in results:
+        yield r.result() if hasattr(r, "result") and callable(r.result) else r
+
+
+MANIFEST = "manifest.parquet"
+
+
+def _read_manifest(root: Path) -> dict[int, dict]:
+    path = root / MANIFEST
+    if not path.is_file():
+        return {}
+    return {r["solve"]: r for r in pq.read_table(path).to_pylist()}
+
+
+def _write_manifest(root: Path, rows: dict[int, dict]) -> None:
+    with atomic_path(root / MANIFEST) as tmp:
+        pq.write_table(pa.Table.from_pylist([rows[k] for k in sorted(rows)]), tmp)
+
+
+def generate(recipe: Recipe, root: str | Path, *, workers: int = 1, scheduler: str | None = None,
+             progress: bool = True) -> dict:
+    """Run (or resume) a campaign into ``root``; returns a summary."""
+    from tqdm import tqdm
+
+    root = Path(root)
+    tasks = plan(recipe)
+    info = validate(recipe, tasks)
+    log.info("recipe %s: %d solves, %d crossings", recipe.name, info["solves"], info["crossings"])
+    manifest = _read_manifest(root)
+    shards = [tasks[i:i + recipe.shard_size] for i in range(0, len(tasks), recipe.shard_size)]
+    n_files = len(shards)
+    specs = Scenario.from_dict(tasks[0].scenario).sensors
+    from .simulation import layout_of
+
+    n_samples = {s.id: 0 for s in specs}
+    for t in tasks:
+        sc = Scenario.from_dict(t.scenario)
+        duration = layout_of(sc).travel_m / sc.speed_m_s
+        for s in sc.sensors:
+            n_samples[s.id] = max(n_samples[s.id], int(math.floor(duration * s.rate_hz + 1e-9)) + 1)
+    card = dataset_card(recipe.name, [], specs, n_samples, {}, recipe.description)
+    mapper, closer = _executor(workers, scheduler)
+    start = time.perf_counter()
+    bar = tqdm(total=len(tasks), disable=not progress, unit="solve", desc=recipe.name)
+    try:
+        for index, shard in enumerate(shards):
+            name = f"shard-{index:05d}"
+            if all(manifest.get(t.solve, {}).get("shard") == name for t in shard) and (
+                    (root / "parts" / f"signals-{index:05d}.parquet").is_file()
+                    or all(manifest[t.solve]["status"] == "failed" for t in shard)):
+                bar.update(len(shard))
+                continue
+            done = []
+            for task, out in zip(shard, _gather(mapper(run_task, shard))):
+                ok = not isinstance(out, str)
+                manifest[task.solve] = {"solve": task.solve, "crossings": json.dumps(task.crossing_ids),
+                                        "split": task.splits[0], "status": "done" if ok else "failed",
+                                        "error": "" if ok else out, "shard": name,
+                                        "scenario": json.dumps(task.scenario, default=str)}
+                if ok:
+                    done += out
+                else:
+                    log.warning("crossing %d failed: %s", task.solve, out)
+                bar.update(1)
+            if done:
+                labels = crossings_table(done)
+                _write(signals_table(done, specs, n_samples, labels),
+                       root / "parts" / f"signals-{index:05d}.parquet", card, _lists(specs))
+                _write(labels, root / "parts" / f"labels-{index:05d}.parquet", card)
+            _write_manifest(root, manifest)
+    finally:
+        bar.close()
+        if closer is not None:
+            (closer.shutdown if hasattr(closer, "shutdown") else closer.close)()
+    return _finish(recipe, root, specs, n_samples, manifest, time.perf_counter() - start)
+
+
+def _lists(specs) -> list[str]:
+    return [c for s in specs for c in (s.id, f"{s.id}_clean")]
+
+
+def _finish(recipe: Recipe, root: Path, specs, n_samples, manifest, seconds: float) -> dict:
+    """Regroup the finished parts into data/{split}-… shards and write the metadata files."""
+    def concat(pattern):
+        files = sorted((root / "parts").glob(pattern))
+        return pa.concat_tables([pq.read_table(p).replace_schema_metadata(None) for p in files],
+                                promote_options="permissive").sort_by("crossing_id") if files else None
+
+    signals, labels = concat("signals-*.parquet"), concat("labels-*.parquet")
+    splits = {}
+    if signals is not None:
+        for split in sorted(set(signals["split"].to_pylist())):
+            splits[split] = signals.filter(pa.compute.equal(signals["split"], split))
+        counts = {k: v.num_rows for k, v in splits.items()}
+        card = dataset_card(recipe.name, [], specs, n_samples, counts, recipe.description)
+        rows_per_file = max(recipe.shard_size * recipe.noise_realisations, 1)
+        for split, rows in splits.items():
+            n_files = -(-rows.num_rows // rows_per_file)
+            for i in range(n_files):
+                _write(rows.slice(i * rows_per_file, rows_per_file),
+                       root / "data" / f"{split}-{i:05d}-of-{n_files:05d}.parquet", card, _lists(specs))
+        write_metadata(root, labels, specs, n_samples, card)
+    failed = [m for m in manifest.values() if m["status"] == "failed"]
+    return {"recipe": recipe.name, "solves": len(manifest), "failed": len(failed),
+            "splits": {k: v.num_rows for k, v in splits.items()}, "seconds": seconds}
