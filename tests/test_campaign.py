@@ -124,3 +124,12 @@ def test_dask_local_cluster_gives_the_same_rows(serial, tmp_path):
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False) as cluster:
         generate(load_recipe(SMOKE), tmp_path, scheduler=cluster.scheduler_address, progress=False)
     assert data_bytes(tmp_path) == data_bytes(serial)
+
+
+@pytest.mark.parametrize("path", sorted((Path(__file__).parents[1] / "datasets").glob("*.toml")),
+                         ids=lambda p: p.stem)
+def test_shipped_recipes_validate(path):
+    recipe = load_recipe(path)
+    info = campaign.validate(recipe, plan(recipe))
+    assert info["crossings"] == recipe.crossings * recipe.noise_realisations
+    assert info["estimated_bytes"] > 0
