@@ -55,6 +55,17 @@ def _catalog(args) -> int:
     return 0
 
 
+def _plot(args) -> int:
+    from .plots import figure_names, save_figures
+    from .scenario import load_scenario
+
+    names = figure_names(args.figures)          # bad names fail before the run
+    scenario = load_scenario(args.scenario)
+    for path in save_figures(scenario, names, args.out, dpi=args.dpi, time_s=args.time_s):
+        print(path)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="ttbsense", description=__doc__)
     parser.add_argument("--version", action="version", version=f"ttbsense {__version__}")
@@ -64,6 +75,19 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("scenario", help="scenario TOML file")
     run.add_argument("--summary-json", help="write the summary figures to this JSON file")
     run.set_defaults(func=_run)
+    plot = sub.add_parser("plot", help="run a scenario file and write its figures as PNGs")
+    plot.add_argument("scenario", help="scenario TOML file (run first unless only model_sketch "
+                                       "is asked)")
+    plot.add_argument("--figures", default="all",
+                      help="comma-separated figure names (default all): model_sketch, "
+                           "vehicle_response, contact_force_time, contact_force_space, "
+                           "bridge_contours, bridge_static_contours, section_histories, "
+                           "model_deformation, irregularity")
+    plot.add_argument("--out", default="figures", help="output folder (default ./figures)")
+    plot.add_argument("--dpi", type=int, default=150, help="resolution (default 150)")
+    plot.add_argument("--time-s", type=float, default=None,
+                      help="instant of model_deformation (default: the bridge's largest deflection)")
+    plot.set_defaults(func=_plot)
     cat = sub.add_parser("catalog", help="list catalog names")
     cat.add_argument("kind", nargs="?", help="vehicles, trains, tracks, bridges or psds")
     cat.set_defaults(func=_catalog)
