@@ -104,6 +104,7 @@ class Task:
     splits: tuple[str, ...]
     scenario: dict
     sensor_seeds: tuple[int, ...]
+    recording: str | None = None        # write this crossing's .rrd here (first realisation)
 
 
 @dataclass(frozen=True)
@@ -273,6 +274,11 @@ def run_task(task: Task):
     try:
         sc = Scenario.from_dict(task.scenario)
         r = simulate(sc)
+        if task.recording:
+            from .writers.rerun import write_recording
+
+            r_first = dataclasses.replace(r, observations=observe(r, sc.sensors, task.sensor_seeds[0]))
+            write_recording(r_first, task.recording, recording_id=f"crossing-{task.crossing_ids[0]:05d}")
         out = []
         for cid, split, seed in zip(task.crossing_ids, task.splits, task.sensor_seeds):
             obs = observe(r, sc.sensors, seed)
@@ -319,12 +325,17 @@ def _write_manifest(root: Path, rows: dict[int, dict]) -> None:
 
 
 def generate(recipe: Recipe, root: str | Path, *, workers: int = 1, scheduler: str | None = None,
-             progress: bool = True) -> dict:
-    """Run (or resume) a campaign into ``root``; returns a summary."""
+             progress: bool = True, recordings: int = 0) -> dict:
+    """Run (or resume) a campaign into ``root``; returns a summary.
+
+    ``recordings``: write Rerun recordings of the first that many solves to ``root/recordings``.
+    """
     from tqdm import tqdm
 
     root = Path(root)
     tasks = plan(recipe)
+    tasks = [dataclasses.replace(t, recording=str(root / "recordings" / f"crossing-{t.crossing_ids[0]:05d}.rrd"))
+             if t.solve < recordings else t for t in tasks]
     info = validate(recipe, tasks)
     log.info("recipe %s: %d solves, %d crossings", recipe.name, info["solves"], info["crossings"])
     manifest = _read_manifest(root)

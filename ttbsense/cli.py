@@ -1,11 +1,13 @@
-"""Command line: ``ttbsense run SCENARIO.toml`` and ``ttbsense catalog``."""
+"""Command line: run, plot, generate, inspect, view and catalog."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import logging
+import os
 import sys
+from pathlib import Path
 
 from . import __version__
 from .atomic import write_text
@@ -24,6 +26,16 @@ def _run(args) -> int:
     if args.summary_json:
         write_text(args.summary_json, json.dumps(summary, indent=2) + "\n")
         log.info("summary written to %s", args.summary_json)
+    written = []
+    if args.out and not args.no_parquet:
+        from .writers.parquet import Crossing, write_dataset
+
+        written.append(write_dataset(Path(args.out) / f"{scenario.name}_dataset", [Crossing(0, "train", result)],
+                                     name=scenario.name, fields=args.fields))
+    if args.out and not args.no_rrd:
+        from .writers.rerun import write_recording
+
+        written.append(write_recording(result, Path(args.out) / f"{scenario.name}.rrd"))
     b = summary["bridge"]
     lines = [
         f"{scenario.name}: {summary['n_steps']} steps of {summary['dt_s'] * 1e3:.4g} ms, "
@@ -40,8 +52,52 @@ def _run(args) -> int:
                      f"{v['body_accel_abs_max_m_s2']:.4f} m/s²")
     if summary["contact_lost"]:
         lines.append("  WARNING: a wheel lost contact (tensile contact force)")
+    lines += [f"  wrote {p}" for p in written]
     print("\n".join(lines))
     return 0
+
+
+def _generate(args) -> int:
+    from .campaign import generate, load_recipe, plan, validate
+
+    recipe = load_recipe(args.recipe)
+    info = validate(recipe, plan(recipe))
+    print(f"{recipe.name}: {info['crossings']} crossings from {info['solves']} solves; about "
+          f"{info['estimated_cpu_s'] / max(args.workers, 1):.0f} s on {args.workers} worker(s) and "
+          f"{info['estimated_bytes'] / 2**20:.0f} MiB of signals")
+    s = generate(recipe, args.out, workers=args.workers, scheduler=args.scheduler,
+                 progress=not args.no_progress, recordings=args.recordings)
+    rate = s["solves"] / s["seconds"] if s["seconds"] else float("nan")
+    print(f"done: {s['solves']} solves ({s['failed']} failed) in {s['seconds']:.1f} s "
+          f"({rate:.2f} solves/s); splits {s['splits']}; dataset in {args.out}")
+    return 0 if s["failed"] == 0 else 1
+
+
+def _inspect(args) -> int:
+    from .dataset import open_dataset
+
+    d = open_dataset(args.dataset)
+    card = d.card
+    c = d.crossings()
+    print(f"{card['name']} ({card['generator']}): {c.num_rows} crossings, splits {card['splits']}")
+    print(f"sensors: {', '.join(s['id'] + ' [' + s['unit'] + ']' for s in card['sensors'])}")
+    for col in ("damage_type", "hanging_sleeper_count", "vehicle_set", "irregularity"):
+        if col in c.column_names:
+            counts = {}
+            for v in c[col].to_pylist():
+                counts[v] = counts.get(v, 0) + 1
+            print(f"{col}: {dict(sorted(counts.items(), key=lambda kv: str(kv[0])))}")
+    return 0
+
+
+def _view(args) -> int:
+    import shutil
+    import subprocess
+
+    exe = shutil.which("rerun")
+    if exe is None:
+        raise ScenarioError("view: the rerun viewer is not installed (pip install rerun-sdk)")
+    return subprocess.call([exe, str(args.recording)])
 
 
 def _catalog(args) -> int:
@@ -74,7 +130,26 @@ def main(argv: list[str] | None = None) -> int:
     run = sub.add_parser("run", help="simulate one crossing of a scenario file")
     run.add_argument("scenario", help="scenario TOML file")
     run.add_argument("--summary-json", help="write the summary figures to this JSON file")
+    run.add_argument("--out", default="out", help="output folder for the recording and the "
+                     "one-crossing dataset (default ./out; '' writes neither)")
+    run.add_argument("--no-rrd", action="store_true", help="do not write the Rerun recording")
+    run.add_argument("--no-parquet", action="store_true", help="do not write the Parquet dataset")
+    run.add_argument("--fields", action="store_true", help="also export the full bridge fields")
     run.set_defaults(func=_run)
+    gen = sub.add_parser("generate", help="generate a labelled dataset from a recipe")
+    gen.add_argument("recipe", help="dataset recipe TOML (datasets/*.toml)")
+    gen.add_argument("--out", required=True, help="dataset folder (a rerun resumes it)")
+    gen.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="local processes")
+    gen.add_argument("--scheduler", help="Dask scheduler address (instead of local processes)")
+    gen.add_argument("--recordings", type=int, default=2, help="Rerun recordings of the first N solves")
+    gen.add_argument("--no-progress", action="store_true", help="no progress bar")
+    gen.set_defaults(func=_generate)
+    ins = sub.add_parser("inspect", help="print a dataset's card and label counts")
+    ins.add_argument("dataset", help="dataset folder")
+    ins.set_defaults(func=_inspect)
+    view = sub.add_parser("view", help="open a recording in the Rerun viewer")
+    view.add_argument("recording", help=".rrd file")
+    view.set_defaults(func=_view)
     plot = sub.add_parser("plot", help="run a scenario file and write its figures as PNGs")
     plot.add_argument("scenario", help="scenario TOML file (run first unless only model_sketch "
                                        "is asked)")

@@ -1,0 +1,610 @@
+"""Rerun recording of one crossing: a ``.rrd`` file to look at a crossing in the Rerun viewer.
+
+One file per crossing, written through an explicit ``rerun.RecordingStream`` (never the global
+``rr.init``), to a temporary file next to the target that is renamed only once the stream is
+closed and the footer written: a failure leaves no finished-looking ``.rrd``. All Rerun calls of
+ttbsense live here; rerun-sdk is imported on first use and must be 0.41.x (the file format and
+the API change between minor versions).
+
+Entity layout (time on the ``time`` duration timeline, integer nanoseconds; x in track
+coordinates, m; the 2D view has +y down, so heights are logged as −y):
+
+- ``/sensors/{family}/{id}``: every sensor channel as two series, 0 = noisy (NaN = dropout) and
+  1 = clean (``Scalars``, the sensor's SI unit), sent in bulk with ``send_columns``; one entity per
+  sensor, not per channel, halves the logging cost;
+- ``/vehicles/{k}/contact_force``: the model's wheel–rail contact forces (N, compression
+  positive), one series per wheel, at the solver rate;
+- ``/model/rail``, ``/model/bridge/deformed``: the deformed rail and bridge girder at
+  ``frame_rate_hz`` (vertical deflection × ``exaggeration``; the rail follows the deck on the
+  bridge and is drawn flat on the approaches); ``/model/bridge/undeformed``: the girder at rest;
+- ``/model/vehicles/{k}/body|bogies|wheels``: the vehicles riding on the drawn rail (shapes at
+  true scale, lifted by the exaggerated rail deflection; suspension motion is in the plots);
+- ``/model/supports``, ``/model/damage/{i}_{kind}``, ``/model/sleepers``,
+  ``/model/hanging_sleepers``, ``/model/sensors``: static, labelled;
+- ``/scenario``: a Markdown description of the crossing;
+- recording properties ``labels`` (``Result.labels()``) and ``ttbsense`` (writer settings);
+- a default blueprint stored in the file: the model view, the description and one time-series
+  view per sensor family (accelerations split by where they are measured).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..atomic import atomic_path
+from ..catalog.vehicles import VehicleSpec
+
+RERUN_SDK = "0.41"            # the minor version this writer is written and tested against
+APPLICATION_ID = "ttbsense"
+TIMELINE = "time"
+
+# Drawing (metres, true scale): rail top at height 0.
+WHEEL_RADIUS_M = 0.46
+DECK_BELOW_RAIL_M = 0.6       # rail + sleeper + ballast, schematic
+SLEEPER_BELOW_RAIL_M = 0.25
+BOGIE_FRAME_M = (0.25, 0.8)   # bottom, top of the bogie frame
+BODY_M = (1.15, 4.0)          # bottom, top of the car body
+DRAWN_DEFLECTION = 0.04       # automatic exaggeration: largest deflection drawn as 4 % of the span
+
+_PALETTE = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
+            (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207)]
+
+#: time-series views: key -> title; sensors are assigned by ``_view_key``
+_VIEWS = {
+    "accel_bridge": "Bridge accel.",
+    "displacement": "Bridge displacement",
+    "strain": "Strain",
+    "rotation": "Rotation",
+    "accel_vehicle": "Body/bogie accel.",
+    "accel_wheel": "Axle-box accel.",
+    "accel_track": "Rail/sleeper accel.",
+    "force": "Contact force",
+    "speed": "Speed",
+    "position": "Position",
+}
+_UNIT_TEXT = {"m/s^2": "m/s²"}
+
+
+def _rerun():
+    """rerun and rerun.blueprint, imported on first use (about 0.4 s), version checked."""
+    import rerun as rr
+    import rerun.blueprint as rrb
+
+    if not rr.__version__.startswith(RERUN_SDK + "."):
+        raise ImportError(f"ttbsense writes .rrd files with rerun-sdk {RERUN_SDK}.x; found "
+                          f"{rr.__version__} (pip install \"rerun-sdk>={RERUN_SDK},<0.42\")")
+    return rr, rrb
+
+
+def sensor_entity(spec) -> str:
+    """Entity path of a sensor: two series, 0 = noisy (as recorded), 1 = clean."""
+    from rerun import escape_entity_path_part
+
+    return f"/sensors/{spec.family}/{escape_entity_path_part(spec.id)}"
+
+
+def _ns(t_s) -> np.ndarray:
+    """Seconds to an exact timedelta64[ns] array (float seconds would be truncated by Rerun)."""
+    return np.round(np.asarray(t_s, float) * 1e9).astype(np.int64).astype("timedelta64[ns]")
+
+
+def _f32(a) -> np.ndarray:
+    """A C-contiguous float32 array: a (n, m, 2) strip stack takes Rerun's numpy fast path."""
+    return np.ascontiguousarray(a, np.float32)
+
+
+def _nice_floor(x: float) -> float:
+    """Largest 1, 2 or 5 × 10ⁿ not above x."""
+    if not x > 0 or not math.isfinite(x):
+        return 1.0
+    e = math.floor(math.log10(x))
+    m = x / 10**e
+    return float((5 if m >= 5 else 2 if m >= 2 else 1) * 10**e)
+
+
+def default_exaggeration(result) -> float:
+    """Scale that draws the bridge's largest deflection at about 4 % of its length (1-2-5 series)."""
+    w = float(np.abs(result.bridge.disp_m).max(initial=0.0))
+    L = float(result.infrastructure.layout.bridge_length_m)
+    return 1.0 if w == 0 else max(1.0, _nice_floor(DRAWN_DEFLECTION * L / w))
+
+
+def _view_key(spec) -> str:
+    if spec.family == "accel":
+        return {"vehicle": "accel_vehicle", "wheel": "accel_wheel", "bridge": "accel_bridge"}.get(
+            spec.where, "accel_track")
+    return spec.family
+
+
+def _unit(u: str) -> str:
+    return _UNIT_TEXT.get(u, u)
+
+
+def _fmt(v: float, unit: str = "", digits: int = 3) -> str:
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "–"
+    if isinstance(v, float) and math.isinf(v):
+        return "∞" if v > 0 else "−∞"
+    return f"{v:.{digits}g}{(' ' + unit) if unit else ''}"
+
+
+# ------------------------------------------------------------------------------------------------
+# Geometry
+
+
+class _Frames:
+    """Decimated animation frames and the drawn rail height at any x for each frame."""
+
+    def __init__(self, result, frame_rate_hz: float, exaggeration: float):
+        t = np.asarray(result.t_s, float)
+        dt = float(result.dt_s)
+        want = np.arange(t[0], t[-1] + 0.5 * dt, 1.0 / frame_rate_hz)
+        idx = np.unique(np.clip(np.round((want - t[0]) / dt).astype(int), 0, len(t) - 1))
+        if idx[-1] != len(t) - 1:
+            idx = np.append(idx, len(t) - 1)
+        self.idx = idx
+        self.t_ns = _ns(t[idx])
+        layout = result.infrastructure.layout
+        self.x_bridge = layout.bridge_start_m + np.asarray(result.bridge.x_m, float)
+        self.h_bridge = exaggeration * np.asarray(result.bridge.disp_m, float)[:, idx].T  # (nf, nn)
+
+    def rail_height(self, x: np.ndarray) -> np.ndarray:
+        """(nf, …) drawn rail height at x (nf, …): the deck's deflection on the bridge, 0 off it."""
+        x = np.asarray(x, float)
+        out = np.zeros(x.shape)
+        xb = self.x_bridge
+        for f in range(len(self.idx)):
+            out[f] = np.interp(x[f], xb, self.h_bridge[f], left=0.0, right=0.0)
+        return out
+
+
+def _on_rail(frames: _Frames, x: np.ndarray, height: float) -> np.ndarray:
+    """(nf, n, 2) view positions of points at ``height`` above the drawn rail at fixed x."""
+    xx = np.broadcast_to(np.asarray(x, float), (len(frames.idx), len(x)))
+    return np.stack([xx, -(frames.rail_height(xx) + height)], axis=-1)
+
+
+def _runs(k: np.ndarray, gap: np.ndarray) -> list[tuple[int, int, float]]:
+    """Runs of consecutive sleeper numbers with the same gap: (first, last, gap)."""
+    out = []
+    for ki, gi in zip(k.tolist(), gap.tolist()):
+        if out and ki == out[-1][1] + 1 and gi == out[-1][2]:
+            out[-1] = (out[-1][0], ki, gi)
+        else:
+            out.append((ki, ki, gi))
+    return out
+
+
+def _outline(x0: np.ndarray, x1: np.ndarray, h0: np.ndarray, h1: np.ndarray,
+             bottom: float, top: float) -> np.ndarray:
+    """(nf, 5, 2) closed rectangles from x0 to x1 whose base line runs from height h0 to h1."""
+    xs = np.stack([x0, x1, x1, x0, x0], axis=1)
+    base = np.stack([h0, h1, h1, h0, h0], axis=1)
+    off = np.array([bottom, bottom, top, top, bottom])
+    return np.stack([xs, -(base + off)], axis=-1)
+
+
+def _vehicle_shapes(frames: _Frames, veh, spec):
+    """Wheel centres (nf, nw, 2), body outlines (nf, 5, 2) and bogie outlines (nf·n_bogies, 5, 2)."""
+    wx = np.asarray(veh.wheel_x_m, float)[frames.idx]                  # (nf, nw), wheel 0 in front
+    wh = frames.rail_height(wx)
+    wheels = np.stack([wx, -(wh + WHEEL_RADIUS_M)], axis=-1)
+    nw = wx.shape[1]
+    if nw == 4 and isinstance(spec, VehicleSpec):
+        pairs = [(0, 1), (2, 3)]
+        bogies = []
+        for a, b in pairs:
+            bogies.append(_outline(wx[:, b] - 0.45, wx[:, a] + 0.45, wh[:, b], wh[:, a], *BOGIE_FRAME_M))
+        bogies = np.stack(bogies, axis=1).reshape(-1, 5, 2)
+        xc_f, xc_r = 0.5 * (wx[:, 0] + wx[:, 1]), 0.5 * (wx[:, 2] + wx[:, 3])
+        hc_f, hc_r = 0.5 * (wh[:, 0] + wh[:, 1]), 0.5 * (wh[:, 2] + wh[:, 3])
+        slope = (hc_f - hc_r) / np.maximum(xc_f - xc_r, 1e-9)
+        x_front, x_rear = xc_f + spec.front_overhang_m, xc_r - spec.rear_overhang_m
+        body = _outline(x_rear, x_front, hc_r - slope * spec.rear_overhang_m,
+                        hc_f + slope * spec.front_overhang_m, *BODY_M)
+        return wheels, body, bogies, len(pairs)
+    half = 1.0                                                         # sprung mass: a block
+    h = wh.mean(axis=1)
+    body = _outline(wx.min(axis=1) - half, wx.max(axis=1) + half, h, h, 0.9, 2.4)
+    return wheels, body, None, 0
+
+
+def _girder(x: np.ndarray, h: np.ndarray, deck: float, depth: float) -> np.ndarray:
+    """(…, 2n+1, 2) closed outline of the girder (top flange then bottom flange back)."""
+    top = -(h - deck)
+    bot = top + depth
+    xs = np.concatenate([x, x[::-1], x[:1]])
+    h = h if h.ndim == 2 else h[None]
+    ys = np.concatenate([top, bot[..., ::-1], top[..., :1]], axis=-1)
+    xs = np.broadcast_to(xs, ys.shape)
+    return np.stack([xs, ys], axis=-1)
+
+
+def _deck(result) -> float:
+    """Drawn depth of the deck below the rail top (0 in track-less mode: wheels on the deck)."""
+    return 0.0 if result.infrastructure.rail is None else DECK_BELOW_RAIL_M
+
+
+def _section_depth(result) -> float:
+    d = getattr(result.scenario.bridge, "section_depth_m", None)
+    L = result.infrastructure.layout.bridge_length_m
+    return float(d) if d else float(L) / 15
+
+
+# ------------------------------------------------------------------------------------------------
+# Logging
+
+
+def _view_paths(result) -> dict[str, list[str]]:
+    """Time-series view key -> entity paths shown in it (sensors, then the model's forces)."""
+    views: dict[str, list[str]] = {}
+    for obs in result.observations:
+        views.setdefault(_view_key(obs.spec), []).append(sensor_entity(obs.spec))
+    if result.vehicles:
+        views.setdefault("force", []).extend(
+            f"/vehicles/{k}/contact_force" for k in range(len(result.vehicles)))
+    return views
+
+
+def _log_sensors(rec, rr, result) -> None:
+    """Every sensor as one entity of two series, noisy and clean (both under the sensor's id, so
+    the legend has one entry per sensor); one colour per sensor within its view, clean darker."""
+    count: dict[str, int] = {}
+    for obs in result.observations:
+        spec = obs.spec
+        key = _view_key(spec)
+        colour = _PALETTE[count.get(key, 0) % len(_PALETTE)]
+        count[key] = count.get(key, 0) + 1
+        path = sensor_entity(spec)
+        rec.log(path, rr.SeriesLines(names=[spec.id, spec.id],
+                                     colors=[colour, tuple(int(0.55 * c) for c in colour)],
+                                     widths=[1.0, 2.0]), static=True)
+        values = np.stack([np.asarray(obs.noisy, np.float64), np.asarray(obs.clean, np.float64)], axis=1)
+        rec.send_columns(path, indexes=[rr.TimeColumn(TIMELINE, duration=_ns(obs.t_s))],
+                         columns=rr.Scalars.columns(scalars=values))
+
+
+def _log_contact_forces(rec, rr, result) -> None:
+    times = [rr.TimeColumn(TIMELINE, duration=_ns(result.t_s))]
+    for k, veh in enumerate(result.vehicles):
+        f = np.asarray(veh.contact_force_N, np.float64)
+        path = f"/vehicles/{k}/contact_force"
+        nw = f.shape[1]
+        if len(result.vehicles) == 1:          # one legend entry per wheel, else per vehicle
+            names = [f"model: wheel {j + 1}" for j in range(nw)]
+            colors = [_PALETTE[(j + 3) % len(_PALETTE)] for j in range(nw)]
+        else:
+            names = [f"model: vehicle {k}"] * nw
+            colors = [_PALETTE[k % len(_PALETTE)]] * nw
+        rec.log(path, rr.SeriesLines(names=names, colors=[(*c, 160) for c in colors],
+                                     widths=[1.0] * nw), static=True)
+        rec.send_columns(path, indexes=times, columns=rr.Scalars.columns(scalars=f))
+
+
+def _bounds(result, frames: _Frames) -> tuple[list[float], list[float]]:
+    """x and y ranges of the model view: the bridge and a margin, vehicles to girder supports."""
+    layout = result.infrastructure.layout
+    x0, L = layout.bridge_start_m, layout.bridge_length_m
+    bottom = _deck(result) + _section_depth(result)
+    drawn = float(np.abs(frames.h_bridge).max(initial=0.0))
+    pad = max(0.15 * L, 4.0)
+    return [x0 - pad, x0 + L + pad], [-(BODY_M[1] + 2.0), bottom + drawn + 2.5]
+
+
+def _log_model(rec, rr, result, frames: _Frames) -> None:
+    """Static and animated geometry."""
+    infra = result.infrastructure
+    layout = infra.layout
+    x0, L = layout.bridge_start_m, layout.bridge_length_m
+    deck, depth = _deck(result), _section_depth(result)
+    times = [rr.TimeColumn(TIMELINE, duration=frames.t_ns)]
+    nf = len(frames.idx)
+    grey, steel, red, orange = (150, 150, 150), (70, 110, 170), (220, 40, 40), (240, 140, 0)
+
+    # rail: flat approaches, the deck's deflection on the bridge
+    xr = np.concatenate([[0.0], frames.x_bridge, [layout.model_length_m]])
+    hr = np.concatenate([np.zeros((nf, 1)), frames.h_bridge, np.zeros((nf, 1))], axis=1)
+    rec.log("/model/rail", rr.LineStrips2D.from_fields(colors=[(40, 40, 40)], radii=[0.06]),
+            static=True)
+    rec.send_columns("/model/rail", indexes=times, columns=rr.LineStrips2D.columns(
+        strips=_f32(np.stack([np.broadcast_to(xr, hr.shape), -hr], axis=-1))))
+
+    # bridge girder
+    rec.log("/model/bridge/undeformed", rr.LineStrips2D(
+        [_girder(frames.x_bridge, np.zeros(len(frames.x_bridge)), deck, depth)[0]], colors=[grey],
+        radii=[0.03]), static=True)
+    rec.log("/model/bridge/deformed", rr.LineStrips2D.from_fields(colors=[steel], radii=[0.08]),
+            static=True)
+    rec.send_columns("/model/bridge/deformed", indexes=times, columns=rr.LineStrips2D.columns(
+        strips=_f32(_girder(frames.x_bridge, frames.h_bridge, deck, depth))))
+
+    # supports
+    bottom = deck + depth                       # the girder's underside (view y, down)
+    tri, pts, labels, colours = [], [], [], []
+    damaged: dict[int, list[str]] = {}
+    for d in result.scenario.damage:
+        if d.kind == "support":
+            damaged.setdefault(d.support, []).extend(
+                f"{name} {_fmt(float(v))}" for name, v in (
+                    ("k_v ×", d.vertical_factor), ("k_r ×", d.rotational_factor),
+                    ("k_v =", d.vertical_stiffness_N_m), ("k_r =", d.rotational_stiffness_Nm_rad))
+                if v is not None)
+    for i, s in enumerate(infra.supports):
+        x = x0 + s.x_m
+        tri.append([[x, bottom], [x - 0.6, bottom + 1.0], [x + 0.6, bottom + 1.0], [x, bottom]])
+        kv = "rigid" if math.isinf(s.vertical_stiffness_N_m) else _fmt(s.vertical_stiffness_N_m, "N/m")
+        kr = ("pinned" if s.rotational_stiffness_Nm_rad == 0 else "clamped"
+              if math.isinf(s.rotational_stiffness_Nm_rad) else _fmt(s.rotational_stiffness_Nm_rad, "N·m/rad"))
+        pts.append([x, bottom + 1.0])
+        labels.append(f"support {i}: {kv}, {kr}"
+                      + (f" (damaged: {', '.join(damaged[i])})" if i in damaged else ""))
+        colours.append(red if i in damaged else (60, 60, 60))
+    rec.log("/model/supports", rr.LineStrips2D(tri, colors=colours, radii=[0.05]),
+            rr.Points2D(pts, radii=[0.08], colors=colours, labels=labels, show_labels=True),
+            static=True)
+
+    # damage (drawn on the girder at rest)
+    for i, d in enumerate(result.scenario.damage):
+        path = f"/model/damage/{i}_{d.kind}"
+        if d.kind == "stiffness_loss":
+            xs = x0 + np.array([d.x_start_m, d.x_end_m])
+            rec.log(path, rr.LineStrips2D([np.c_[xs, [bottom, bottom]]], colors=[red], radii=[0.25]),
+                    rr.Points2D([[xs.mean(), bottom + 0.4]], radii=[0.01], colors=[red],
+                                labels=[f"stiffness loss {100 * (1 - d.factor):.0f} % "
+                                        f"({d.x_start_m:g}–{d.x_end_m:g} m)"], show_labels=True),
+                    static=True)
+        elif d.kind == "crack":
+            x = x0 + d.x_m
+            h = d.depth_ratio * depth
+            rec.log(path, rr.LineStrips2D([[[x, bottom], [x, bottom - h]]], colors=[red], radii=[0.15]),
+                    rr.Points2D([[x, bottom + 0.4]], radii=[0.01], colors=[red],
+                                labels=[f"crack δ = {d.depth_ratio:.2f} at {d.x_m:g} m"],
+                                show_labels=True), static=True)
+        elif d.kind == "added_mass":
+            xs = x0 + np.array([d.x_start_m, d.x_end_m])
+            y = deck
+            rec.log(path, rr.LineStrips2D([np.c_[xs, [y, y]]], colors=[orange], radii=[0.2]),
+                    rr.Points2D([[xs.mean(), y + 0.4]], radii=[0.01], colors=[orange],
+                                labels=[f"added mass {d.mass_kg_m:g} kg/m"], show_labels=True),
+                    static=True)
+        elif d.kind == "support":                  # a red ring; the support's label says what
+            sup = infra.supports[d.support]
+            rec.log(path, rr.Points2D([[x0 + sup.x_m, bottom + 0.5]], radii=[0.4],
+                                      colors=[(*red, 70)]), static=True)
+
+    # sleepers (moving with the drawn rail), hanging sleepers
+    spacing = layout.sleeper_spacing_m
+    if spacing is not None and layout.n_sleepers:
+        xs = np.arange(layout.n_sleepers) * spacing
+        rec.log("/model/sleepers", rr.Points2D.from_fields(radii=[0.08], colors=[(170, 140, 100)]),
+                static=True)
+        rec.send_columns("/model/sleepers", indexes=times, columns=rr.Points2D.columns(
+            positions=_f32(_on_rail(frames, xs, -SLEEPER_BELOW_RAIL_M))))
+        hang = np.asarray(infra.hanging_sleepers if infra.hanging_sleepers is not None else [], int)
+        if len(hang):
+            rec.log("/model/hanging_sleepers", rr.Points2D.from_fields(radii=[0.22], colors=[orange]),
+                    static=True)
+            rec.send_columns("/model/hanging_sleepers", indexes=times, columns=rr.Points2D.columns(
+                positions=_f32(_on_rail(frames, hang * spacing, -SLEEPER_BELOW_RAIL_M))))
+            groups = _runs(hang - layout.n_approach_sleepers, np.asarray(infra.hanging_gap_m, float))
+            rec.log("/model/hanging_sleepers/labels", rr.Points2D.from_fields(
+                radii=[0.01], colors=[orange], show_labels=True,
+                labels=[(f"hanging sleeper {a:+d}" if a == b else f"hanging sleepers {a:+d}…{b:+d}")
+                        + (f" (gap {1e3 * g:.2g} mm)" if math.isfinite(g) else " (no support)")
+                        for a, b, g in groups]), static=True)
+            xc = np.array([0.5 * (a + b) for a, b, _ in groups]) + layout.n_approach_sleepers
+            rec.send_columns("/model/hanging_sleepers/labels", indexes=times,
+                             columns=rr.Points2D.columns(positions=_f32(
+                                 _on_rail(frames, xc * spacing, -SLEEPER_BELOW_RAIL_M - 0.3))))
+
+    # fixed sensors (bridge and track)
+    at: dict[float, list[str]] = {}
+    for obs in result.observations:
+        spec = obs.spec
+        if spec.where == "bridge":
+            at.setdefault(round(x0 + spec.x_m, 3), []).append(spec.id)
+        elif spec.where == "rail" and spec.x_m is not None:
+            at.setdefault(round(x0 + spec.x_m, 3), []).append(spec.id)
+        elif spec.where == "sleeper" and spec.sleeper_from_bridge is not None and spacing is not None:
+            at.setdefault(round((layout.n_approach_sleepers + spec.sleeper_from_bridge) * spacing, 3),
+                          []).append(spec.id)
+    if at:
+        xs = np.array(sorted(at))
+        on_bridge = (xs >= x0 - 1e-6) & (xs <= x0 + L + 1e-6)
+        y = np.where(on_bridge, bottom - 0.35 * depth, -0.0)
+        rec.log("/model/sensors", rr.Points2D(
+            np.c_[xs, y], radii=[0.18], colors=[(0, 150, 130)],
+            labels=[", ".join(at[x]) for x in xs], show_labels=True), static=True)
+
+    # vehicles
+    for k, (veh, spec) in enumerate(zip(result.vehicles, result.scenario.vehicles)):
+        wheels, body, bogies, nb = _vehicle_shapes(frames, veh, spec)
+        col = _PALETTE[k % len(_PALETTE)]
+        base = f"/model/vehicles/{k}"
+        rec.log(f"{base}/body", rr.LineStrips2D.from_fields(colors=[col], radii=[0.07]), static=True)
+        rec.send_columns(f"{base}/body", indexes=times,
+                         columns=rr.LineStrips2D.columns(strips=_f32(body)))
+        if bogies is not None:
+            rec.log(f"{base}/bogies", rr.LineStrips2D.from_fields(colors=[(80, 80, 80)], radii=[0.05]),
+                    static=True)
+            rec.send_columns(f"{base}/bogies", indexes=times,
+                             columns=rr.LineStrips2D.columns(strips=_f32(bogies)).partition([nb] * nf))
+        rec.log(f"{base}/name", rr.Points2D.from_fields(
+            radii=[0.01], colors=[col], labels=[f"vehicle {k}: {veh.name}"], show_labels=True),
+            static=True)
+        centre = 0.5 * (body[:, 0] + body[:, 2])                    # (nf, 2) body centre
+        rec.send_columns(f"{base}/name", indexes=times,
+                         columns=rr.Points2D.columns(positions=_f32(centre[:, None, :])))
+        rec.log(f"{base}/wheels", rr.Points2D.from_fields(radii=[WHEEL_RADIUS_M], colors=[(50, 50, 50)]),
+                static=True)
+        rec.send_columns(f"{base}/wheels", indexes=times,
+                         columns=rr.Points2D.columns(positions=_f32(wheels)))
+
+
+def _scenario_markdown(result, exaggeration: float, frame_rate_hz: float) -> str:
+    sc = result.scenario
+    lab = result.labels()
+    infra = result.infrastructure
+    layout = infra.layout
+    b = sc.bridge
+    lines = [f"# {sc.name}", ""]
+    train = sc.train_name or ", ".join(v.name for v in sc.vehicles)
+    track = ("track-less (wheels on the deck)" if sc.track is None
+             else f"{sc.track_name or 'custom'} track, sleepers every {layout.sleeper_spacing_m:g} m")
+    lines += [f"**{train}** at **{3.6 * sc.speed_m_s:.4g} km/h** over the **{b.name}** bridge "
+              f"({layout.bridge_length_m:.4g} m, {len(b.supports)} supports), {track}; "
+              f"irregularity {lab['irregularity']}"
+              + (f" (seed {lab['irregularity_seed']})" if lab["irregularity_seed"] is not None else "")
+              + ".", ""]
+    if sc.damage:
+        lines += ["## Damage", "", "| # | kind | where | severity |", "|---|---|---|---|"]
+        for i, d in enumerate(sc.damage):
+            if d.kind in ("stiffness_loss", "added_mass"):
+                where = f"{d.x_start_m:g}–{d.x_end_m:g} m"
+                sev = (f"EI × {d.factor:g}" if d.kind == "stiffness_loss" else f"+{d.mass_kg_m:g} kg/m")
+            elif d.kind == "crack":
+                where, sev = f"{d.x_m:g} m", f"depth ratio {d.depth_ratio:g}"
+            else:
+                where = f"support {d.support}"
+                sev = ", ".join(f"{k} {getattr(d, k)}" for k in (
+                    "vertical_factor", "rotational_factor", "vertical_stiffness_N_m",
+                    "rotational_stiffness_Nm_rad") if getattr(d, k) is not None)
+            lines.append(f"| {i} | {d.kind} | {where} | {sev} |")
+        lines.append("")
+    else:
+        lines += ["No bridge damage.", ""]
+    if lab["hanging_sleeper_count"]:
+        pos = ", ".join(f"{x:g}" for x in lab["hanging_sleeper_positions_m"])
+        gaps = ", ".join(f"{1e3 * g:.2g}" if math.isfinite(g) else "∞"
+                         for g in lab["hanging_sleeper_gaps_m"])
+        lines += [f"**Hanging sleepers**: {lab['hanging_sleeper_count']} at {pos} m from the bridge "
+                  f"start, gaps {gaps} mm.", ""]
+    lines += ["## Drawing", "",
+              f"Vertical deformation × **{exaggeration:g}**, {frame_rate_hz:g} frames/s; vehicles to "
+              "scale, riding on the drawn rail (suspension motion: see the plots). x: track "
+              f"coordinate; the bridge spans {layout.bridge_start_m:g}–{layout.bridge_end_m:g} m. "
+              "Plots: light = noisy, dark = clean.", ""]
+    lines += ["## Labels", "", "| label | value |", "|---|---|"]
+    for k, v in lab.items():
+        if k == "damage_json":
+            continue
+        if isinstance(v, float):
+            v = _fmt(v, digits=6)
+        elif isinstance(v, list):
+            v = ", ".join(_fmt(float(x), digits=6) for x in v) or "–"
+        lines.append(f"| {k} | {v if v != '' else '–'} |")
+    lines.append("")
+    if result.observations:
+        lines += ["## Sensors", "", "| id | kind | unit | rate | where |", "|---|---|---|---|---|"]
+        for obs in result.observations:
+            s = obs.spec
+            if s.where == "bridge":
+                where = f"x = {s.x_m:g} m"
+            elif s.where == "rail":
+                where = f"rail, {s.x_m:g} m from the bridge"
+            elif s.where == "sleeper":
+                where = f"sleeper {s.sleeper_from_bridge:+d}"
+            elif s.where == "wheel":
+                where = f"vehicle {s.vehicle}, wheel {s.wheel + 1}"
+            else:
+                where = f"vehicle {s.vehicle}"
+            lines.append(f"| {s.id} | {s.kind} | {_unit(s.unit)} | {s.rate_hz:g} Hz | {where} |")
+        lines += ["", f"Noise seed {result.observations[0].seed}.", ""]
+    lines += [f"ttbsense {__version__}"]
+    return "\n".join(lines)
+
+
+def _property_values(rr, values: dict):
+    """AnyValues with explicit Arrow types (Rerun drops untyped empty lists and empty strings)."""
+    import pyarrow as pa
+
+    cols = {}
+    for k, v in values.items():
+        if isinstance(v, bool) or isinstance(v, np.bool_):
+            cols[k] = pa.array([bool(v)], pa.bool_())
+        elif isinstance(v, (int, np.integer)):
+            cols[k] = pa.array([int(v)], pa.int64())
+        elif isinstance(v, (float, np.floating)):
+            cols[k] = pa.array([float(v)], pa.float64())
+        elif isinstance(v, str):
+            cols[k] = pa.array([v], pa.utf8())
+        elif isinstance(v, (list, tuple, np.ndarray)):
+            cols[k] = pa.array(np.asarray(v, np.float64), pa.float64())
+        elif v is None:                       # e.g. no irregularity seed: a typed null
+            cols[k] = pa.nulls(1, pa.int64())
+        else:
+            cols[k] = pa.array([str(v)], pa.utf8())
+    return rr.AnyValues(**cols)
+
+
+def _blueprint(result, frames: _Frames, exaggeration: float):
+    """The default layout: model view and description on top, sensor families below."""
+    _, rrb = _rerun()
+    views = _view_paths(result)
+    x_range, y_range = _bounds(result, frames)
+    units = {"force": "N"}
+    for obs in result.observations:
+        units.setdefault(_view_key(obs.spec), _unit(obs.spec.unit))
+    series = [rrb.TimeSeriesView(name=f"{_VIEWS.get(key, key)} [{units.get(key, '')}]",
+                                 origin="/", contents=paths,
+                                 plot_legend=rrb.PlotLegend(corner="LeftTop", visible=True))
+              for key in [*_VIEWS, *sorted(set(views) - set(_VIEWS))] if (paths := views.get(key))]
+    model = rrb.Spatial2DView(
+        name=f"Model: vertical deformation × {exaggeration:g}", origin="/model",
+        visual_bounds=rrb.VisualBounds2D(x_range=x_range, y_range=y_range),
+        background=[255, 255, 255])
+    text = rrb.TextDocumentView(name="Scenario", origin="/scenario")
+    rows = 1 if len(series) <= 3 else 2 if len(series) <= 10 else 3
+    top = rrb.Horizontal(model, text, column_shares=[3, 1])
+    parts = [top] + ([rrb.Grid(*series, grid_columns=-(-len(series) // rows))] if series else [])
+    return rrb.Blueprint(
+        rrb.Vertical(*parts, row_shares=[1, 2][:len(parts)]),
+        rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"),
+        rrb.TimePanel(state="collapsed", timeline=TIMELINE, play_state="playing", loop_mode="all"))
+
+
+def write_recording(result, path: str | Path, *, recording_id: str | None = None,
+                    frame_rate_hz: float = 25.0, exaggeration: float | None = None) -> Path:
+    """Write the Rerun recording of a crossing to ``path`` (``.rrd``) and return the path.
+
+    ``recording_id`` names the recording (default: a fresh uuid; use e.g. ``crossing-00042`` so
+    that files of a campaign are told apart); ``frame_rate_hz`` is the animation rate of the
+    model view; ``exaggeration`` scales the drawn vertical deformation (default: the largest
+    bridge deflection drawn as 4 % of the span, rounded down to 1, 2 or 5 × 10ⁿ).
+    The file is written to a temporary name in the same folder and renamed once complete.
+    """
+    rr, _ = _rerun()
+    from rerun.error_utils import RerunWarning
+
+    if not frame_rate_hz > 0:
+        raise ValueError(f"frame_rate_hz: got {frame_rate_hz}; allowed: > 0")
+    exag = default_exaggeration(result) if exaggeration is None else float(exaggeration)
+    if not (exag > 0 and math.isfinite(exag)):
+        raise ValueError(f"exaggeration: got {exaggeration}; allowed: a finite number > 0")
+    path = Path(path)
+    frames = _Frames(result, frame_rate_hz, exag)
+    with atomic_path(path) as tmp, warnings.catch_warnings():
+        warnings.simplefilter("error", RerunWarning)      # a dropped log call is a failed file
+        rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
+        try:
+            rec.save(tmp, default_blueprint=_blueprint(result, frames, exag))
+            rec.send_recording_name(str(result.scenario.name))
+            rec.log("/scenario", rr.TextDocument(_scenario_markdown(result, exag, frame_rate_hz),
+                                                 media_type="text/markdown"), static=True)
+            rec.send_property("labels", _property_values(rr, result.labels()))
+            rec.send_property("ttbsense", _property_values(rr, {
+                "version": __version__, "rerun_sdk": rr.__version__, "exaggeration": exag,
+                "frame_rate_hz": float(frame_rate_hz), "n_sensors": len(result.observations),
+                "sensor_seed": int(result.observations[0].seed) if result.observations else -1,
+                "dt_s": float(result.dt_s), "n_steps": int(result.n_steps)}))
+            _log_sensors(rec, rr, result)
+            _log_contact_forces(rec, rr, result)
+            _log_model(rec, rr, result, frames)
+        finally:
+            rec.disconnect()                               # flushes and writes the footer
+    return path
