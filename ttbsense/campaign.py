@@ -273,17 +273,16 @@ def run_task(task: Task):
 
     try:
         sc = Scenario.from_dict(task.scenario)
-        r = simulate(sc)
+        r = simulate(sc, observe_sensors=False)
+        draws = [observe(r, sc.sensors, seed) for seed in task.sensor_seeds]
         if task.recording:
             from .writers.rerun import write_recording
 
-            r_first = dataclasses.replace(r, observations=observe(r, sc.sensors, task.sensor_seeds[0]))
-            write_recording(r_first, task.recording, recording_id=f"crossing-{task.crossing_ids[0]:05d}")
-        out = []
-        for cid, split, seed in zip(task.crossing_ids, task.splits, task.sensor_seeds):
-            obs = observe(r, sc.sensors, seed)
-            out.append(Crossing(cid, split, LiteResult(sc, obs, r.labels(), r.dt_s, r.n_steps, r.contact_lost)))
-        return out
+            write_recording(dataclasses.replace(r, observations=draws[0]), task.recording,
+                            recording_id=f"crossing-{task.crossing_ids[0]:05d}")
+        labels = r.labels()
+        return [Crossing(cid, split, LiteResult(sc, obs, labels, r.dt_s, r.n_steps, r.contact_lost))
+                for cid, split, obs in zip(task.crossing_ids, task.splits, draws)]
     except Exception as err:                                   # recorded, not fatal
         return f"{type(err).__name__}: {err}"
 

@@ -73,8 +73,8 @@ def build(scenario: Scenario) -> Model:
     return Model(scenario, layout, infra, train, profile_of(scenario, layout))
 
 
-def simulate(scenario: Scenario) -> Result:
-    """Run one crossing and post-process every output."""
+def simulate(scenario: Scenario, *, observe_sensors: bool = True) -> Result:
+    """Run one crossing and post-process every output (and sample its sensors, unless told not)."""
     start = time.perf_counter()
     model = build(scenario)
     built = time.perf_counter()
@@ -88,7 +88,7 @@ def simulate(scenario: Scenario) -> Result:
     raw = integrate_crossing(infra, model.train, model.profile, scenario.solver, record)
     solved = time.perf_counter()
     result = _package(model, raw, start, sensor_dofs)
-    if scenario.sensors:
+    if scenario.sensors and observe_sensors:
         result = dataclasses.replace(result, observations=observe(result, scenario.sensors,
                                                                   scenario.sensor_seed))
     result.timings_s.update(build=built - start, postprocess=time.perf_counter() - solved)
