@@ -35,7 +35,10 @@ def test_shipped_scenario_runs(path):
 
 def test_cli_run_writes_summary(tmp_path, capsys):
     out = tmp_path / "summary.json"
-    assert main(["run", str(SCENARIOS[0].parent / "ttb2d_example.toml"), "--summary-json", str(out)]) == 0
+    assert main(["run", str(SCENARIOS[0].parent / "ttb2d_example.toml"), "--summary-json", str(out),
+                 "--out", str(tmp_path / "run")]) == 0
+    assert (tmp_path / "run" / "ttb2d_example.rrd").is_file()
+    assert (tmp_path / "run" / "ttb2d_example_dataset" / "crossings.parquet").is_file()
     s = json.loads(out.read_text())
     assert SUMMARY_KEYS <= s.keys() and BRIDGE_KEYS <= s["bridge"].keys()
     assert SECTION_KEYS <= s["sections"][0].keys() and VEHICLE_KEYS <= s["vehicles"][0].keys()
@@ -48,8 +51,23 @@ def test_cli_run_writes_summary(tmp_path, capsys):
 def test_cli_reports_bad_input(tmp_path, capsys):
     bad = tmp_path / "bad.toml"
     bad.write_text('[train]\npreset = "Manchestr_x1"\nspeed_km_h = 100\n')
-    assert main(["run", str(bad)]) == 2
+    assert main(["run", str(bad), "--out", str(tmp_path)]) == 2
     assert "Did you mean 'Manchester_x1'" in capsys.readouterr().err
+
+
+def test_cli_run_without_outputs(tmp_path):
+    assert main(["run", str(SCENARIOS[0].parent / "sprung_mass_vbi.toml"), "--out", str(tmp_path),
+                 "--no-rrd", "--no-parquet"]) == 0
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_cli_generate_and_inspect(tmp_path, capsys):
+    recipe = SCENARIOS[0].parents[1] / "datasets" / "smoke.toml"
+    assert main(["generate", str(recipe), "--out", str(tmp_path / "d"), "--workers", "1",
+                 "--recordings", "1", "--no-progress"]) == 0
+    assert (tmp_path / "d" / "recordings" / "crossing-00000.rrd").is_file()
+    assert main(["inspect", str(tmp_path / "d")]) == 0
+    assert "12 crossings" in capsys.readouterr().out
 
 
 def test_cli_catalog(capsys):
