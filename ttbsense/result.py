@@ -121,6 +121,19 @@ class Result:
         """True if any wheel pulled on the rail (tensile contact force) during the crossing."""
         return any(v.contact_lost for v in self.vehicles)
 
+    def separation_events(self) -> list[dict]:
+        """Intervals where a wheel carried no contact force (Hertzian contact lets it separate)."""
+        events = []
+        for k, veh in enumerate(self.vehicles):
+            for w in range(veh.contact_force_N.shape[1]):
+                off = np.concatenate([[False], veh.contact_force_N[:, w] <= 0.0, [False]])
+                edges = np.flatnonzero(np.diff(off.astype(int)))
+                for a, b in zip(edges[::2], edges[1::2]):
+                    events.append({"vehicle": k, "wheel": w, "start_s": float(self.t_s[a]),
+                                   "end_s": float(self.t_s[b - 1]),
+                                   "x_m": float(veh.wheel_x_m[a, w])})
+        return events
+
     def labels(self) -> dict:
         """The crossing's flat label record (ttbsense.labels), with the seed actually drawn."""
         from .labels import labels
@@ -172,6 +185,7 @@ class Result:
                 "static_bending_moment_max_Nm": float(s.static_bending_moment_Nm.max()),
                 "accel_abs_max_m_s2": float(np.abs(s.accel_m_s2).max()),
             } for s in self.sections],
+            "separation_events": self.separation_events(),
             "labels": {k: (None if isinstance(v, float) and not np.isfinite(v) else v)
                        for k, v in self.labels().items()},
             "active_set_passes_max": self.active_set_passes_max,

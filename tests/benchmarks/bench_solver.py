@@ -23,7 +23,8 @@ from ttbsense.solver.reference import simulate_reference
 SCENARIOS = Path(__file__).parents[2] / "scenarios"
 CASES = {"TTB-2D example": "ttb2d_example.toml", "ICE3 8 cars, 300 km/h": "ice3_300kmh.toml",
          "healthy track (FRA 5)": "damage_healthy_reference.toml",
-         "3 hanging sleepers, 2 mm (FRA 5)": "hanging_sleepers_before_bridge.toml"}
+         "3 hanging sleepers, 2 mm (FRA 5)": "hanging_sleepers_before_bridge.toml",
+         "TTB-2D example, Hertzian contact": "ttb2d_example_hertz.toml"}
 
 
 def bench_case(label: str, file: str, repeat: int) -> dict:
@@ -75,6 +76,8 @@ def main() -> None:
     results = {label: bench_case(label, file, args.repeat) for label, file in CASES.items()}
     ratio = results["3 hanging sleepers, 2 mm (FRA 5)"]["wall"] / results["healthy track (FRA 5)"]["wall"]
     print(f"\nHanging sleepers: {ratio:.2f}x the healthy crossing (the issue allows 2x)")
+    ratio = results["TTB-2D example, Hertzian contact"]["wall"] / results["TTB-2D example"]["wall"]
+    print(f"Hertzian contact: {ratio:.2f}x the bonded TTB-2D example (the issue allows 3x)")
     bench_baseline(results["TTB-2D example"], args.baseline_steps)
 
 

@@ -41,6 +41,21 @@ class SolverSettings:
     dt_s: float | None = None
     newmark: str = "average_acceleration"
     ttb2d_compat: bool = False          # replicate TTB-2D's irregularity and start-up conventions
+    contact: str = "bonded"             # "bonded" (TTB-2D) or "hertz" (can separate)
+    hertz_coefficient_N_m1_5: float | None = None   # C_H; None: Zhai/Chen from wheel_radius_m
+    wheel_radius_m: float = 0.46
+
+    def __post_init__(self):
+        from ..errors import require, unknown_name
+
+        if self.contact not in ("bonded", "hertz"):
+            raise unknown_name("solver.contact", str(self.contact), ("bonded", "hertz"))
+        require(self.max_frequency_hz > 0, "solver.max_frequency_hz", self.max_frequency_hz, "> 0")
+        require(self.wheel_radius_m > 0, "solver.wheel_radius_m", self.wheel_radius_m, "> 0")
+        c = self.hertz_coefficient_N_m1_5
+        require(c is None or c > 0, "solver.hertz_coefficient_N_m1_5", c, "> 0")
+        require(not (self.contact == "hertz" and (self.ttb2d_compat or not self.interaction)),
+                "solver.contact", self.contact, "'bonded' with ttb2d_compat or interaction = false")
 
 
 @dataclass(frozen=True, eq=False)
@@ -245,6 +260,15 @@ def _static_state(infra: Infrastructure, train: Train, wheels: Wheels, settings:
 def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: SolverSettings,
              record_dofs: np.ndarray) -> RawResponse:
     """Integrate one crossing; record the given infrastructure DOFs (natural numbering)."""
+    if settings.contact == "hertz":
+        if len(infra.hanging_sleepers):
+            from ..errors import ScenarioError
+
+            raise ScenarioError("solver.contact: 'hertz' does not support hanging sleepers yet; "
+                                "allowed: 'bonded'")
+        from .hertz import simulate_hertz
+
+        return simulate_hertz(infra, train, profile, settings, record_dofs)
     clock = time.perf_counter
     t_start = clock()
     lay = infra.layout

@@ -1,0 +1,97 @@
+"""Hertzian wheel–rail contact that can separate (solver.contact = "hertz")."""
+
+from __future__ import annotations
+
+import json
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ttbsense.errors import ScenarioError
+from ttbsense.scenario import Scenario
+from ttbsense.simulation import build, simulate
+from ttbsense.solver.banded import factorize, narrow_ordering
+from ttbsense.solver.coupled import wheel_kinematics
+from ttbsense.solver.hertz import static_contact, zhai_chen_coefficient
+from ttbsense.solver.newmark import time_grid
+from ttbsense.vehicle import static_wheel_loads_N
+
+REFERENCE = Path(__file__).parent / "reference" / "S1_smooth" / "summary.json"
+BASE = {"train": {"preset": "Manchester_x1", "speed_km_h": 120}, "output": {"sections_m": [25.0]}}
+
+
+@lru_cache(maxsize=None)
+def run(CH=None, **solver):
+    return simulate(Scenario.from_dict({**BASE, "solver": {"contact": "hertz", "hertz_coefficient_N_m1_5": CH,
+                                                           **solver}}))
+
+
+def test_zhai_chen_coefficient():
+    G = 4.57e-8 * 0.46 ** -0.149
+    assert zhai_chen_coefficient(0.46) == pytest.approx(G ** -1.5, rel=1e-12)
+    assert 8e10 < zhai_chen_coefficient(0.46) < 9e10
+
+
+def test_static_compression_is_P_over_CH_to_the_two_thirds():
+    model = build(Scenario.from_dict({**BASE, "solver": {"contact": "hertz"}}))
+    infra, train = model.infrastructure, model.train
+    t = time_grid(infra.layout.travel_m, train.speed_m_s, 500.0)
+    _, wheels = wheel_kinematics(infra, train, t, model.profile, False)
+    import scipy.sparse as sp
+    K0 = infra.stiffness + sp.diags(infra.fixed.astype(float))
+    fac = factorize(K0, narrow_ordering(K0, infra.dof_x_m))
+    P = np.concatenate([static_wheel_loads_N(v) for v in train.vehicles])
+    CH = np.full(4, zhai_chen_coefficient(0.46))
+    u, q, F = static_contact(fac.solve, infra.n_dofs, wheels.dofs[0], wheels.N[0], wheels.r_m[0], CH, train, P)
+    z = q[6:10]
+    delta = (wheels.N[0] * u[wheels.dofs[0]]).sum(axis=1) + wheels.r_m[0] - z
+    np.testing.assert_allclose(delta, (P / CH) ** (2 / 3), rtol=1e-10)
+    np.testing.assert_allclose(F, P, rtol=1e-12)
+    assert np.all(delta > 1e-4) and np.all(delta < 2e-4)      # about 0.12 mm under 109 kN
+
+
+def test_stiff_hertz_contact_converges_to_the_bonded_ttb2d_reference():
+    ref = json.loads(REFERENCE.read_text())["results"]["bridge"]
+    r = run(1e12)
+    for ours, key in ((r.bridge.disp_m.min(), "U_min_m"), (r.bridge.bending_moment_Nm.max(), "BM_max_Nm"),
+                      (r.sections[0].disp_m.min(), None)):
+        if key:
+            assert abs(ours / ref[key] - 1) <= 1e-3
+    assert abs(r.sections[0].bending_moment_Nm.max() / ref["sections"]["BM_max_Nm"] - 1) <= 1e-3
+
+
+def test_hertz_starts_in_equilibrium_and_stays_near_the_static_load():
+    r = run()
+    F = r.vehicles[0].contact_force_N
+    np.testing.assert_allclose(F[0], r.vehicles[0].static_wheel_load_N, rtol=1e-12)
+    assert np.abs(F / r.vehicles[0].static_wheel_load_N - 1).max() < 0.05
+    assert r.separation_events() == [] and not r.contact_lost
+    assert 1 <= r.active_set_passes_max <= 10                 # Newton iterations per step
+
+
+def test_a_deep_dip_makes_the_wheel_separate_and_land_again(tmp_path):
+    x = np.arange(0, 200, 0.01)
+    dip = -0.012 * np.exp(-np.minimum(((x - 40.0) / 0.3) ** 2, 50.0))
+    path = tmp_path / "dip.csv"
+    np.savetxt(path, np.column_stack([x, dip]), delimiter=",", header="x_m,r_m", comments="")
+    sc = Scenario.from_dict({"train": {"preset": "Manchester_x1", "speed_km_h": 160},
+                             "bridge": {"length_m": 20}, "irregularity": {"file": str(path)},
+                             "solver": {"contact": "hertz", "max_frequency_hz": 1000}})
+    r = simulate(sc)
+    events = r.separation_events()
+    assert events, "the wheel should leave the rail over the dip"
+    for e in events:
+        assert e["end_s"] < r.t_s[-1] and e["end_s"] >= e["start_s"]   # ... and land again
+        assert 35.0 < e["x_m"] < 48.0                      # around the dip (bogie pitch unloads)
+    F = r.vehicles[0].contact_force_N
+    assert F.min() == 0.0 and F.max() > 1.3 * r.vehicles[0].static_wheel_load_N.max()  # impact
+    assert r.summary()["separation_events"] == events
+
+
+def test_hertz_options_are_validated():
+    with pytest.raises(ScenarioError, match=r"solver.contact.*Did you mean 'hertz'"):
+        Scenario.from_dict({**BASE, "solver": {"contact": "hertzian"}})
+    with pytest.raises(ScenarioError, match=r"hertz_coefficient_N_m1_5: got -1"):
+        Scenario.from_dict({**BASE, "solver": {"contact": "hertz", "hertz_coefficient_N_m1_5": -1.0}})

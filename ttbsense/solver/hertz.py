@@ -1,0 +1,280 @@
+"""Wheel–rail contact that can separate: Hertzian springs F = C_H·⟨δ⟩₊^{3/2}.
+
+The wheels become DOFs of their vehicles (mass m_w, primary spring to the bogie); the rail and
+wheel meet through a nonlinear spring with compression δ = N·u + r − z (rail surface plus
+irregularity above the wheel's bottom). Per Newmark step the infrastructure is still solved once
+with its constant factor; u and the wheel DOFs are affine in the contact forces F, so
+δ = δ₀ − C·F with C = NᵀA₀⁻¹N + (A_v⁻¹)_wheels, and F = C_H⟨δ₀ − C·F⟩₊^{3/2} is solved by
+Newton on the nw contact forces. Separation (δ ≤ 0) gives F = 0 exactly.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+import scipy.linalg
+import scipy.sparse as sp
+
+from ..vehicle import GRAVITY_M_S2, rigid_ground_state, static_wheel_loads_N
+from .banded import band_solve
+from .kernels import _band_matvec, _dot4, _matvec
+
+NEWTON_MAX_ITERATIONS = 40
+
+
+def zhai_chen_coefficient(wheel_radius_m: float) -> float:
+    """C_H = G^(−3/2) with G = 4.57·R^(−0.149)·10⁻⁸ m/N^(2/3) (conical profile) [N/m^1.5]."""
+    G = 4.57e-8 * wheel_radius_m ** -0.149
+    return G ** -1.5
+
+
+def wheel_vehicle_matrices(train):
+    """(M, C, K, f, wheel index (nw,)) of the vehicles with their wheels as DOFs.
+
+    DOFs: every vehicle's own DOFs, then its wheels; the primary spring of wheel i joins b_i·q
+    to z_i: K = [[K_v, −k_p Bᵀ], [−k_p B, k_p]] (C alike); wheel gravity m_w·g.
+    """
+    blocks = []
+    wheel_index = []
+    offset = 0
+    for veh in train.vehicles:
+        n, nw = veh.n_dofs, veh.n_wheels
+        B, kp, cp, mw = veh.wheel_map, veh.primary_stiffness_N_m, veh.primary_damping_Ns_m, veh.wheelset_mass_kg
+        K = np.block([[veh.stiffness, -(B.T * kp)], [-(kp[:, None] * B), np.diag(kp)]])
+        C = np.block([[veh.damping, -(B.T * cp)], [-(cp[:, None] * B), np.diag(cp)]])
+        M = scipy.linalg.block_diag(veh.mass, np.diag(mw))
+        f = np.concatenate([veh.gravity_load_N, mw * GRAVITY_M_S2])
+        blocks.append((M, C, K, f))
+        wheel_index += list(offset + n + np.arange(nw))
+        offset += n + nw
+    M = scipy.linalg.block_diag(*(b[0] for b in blocks))
+    C = scipy.linalg.block_diag(*(b[1] for b in blocks))
+    K = scipy.linalg.block_diag(*(b[2] for b in blocks))
+    f = np.concatenate([b[3] for b in blocks])
+    return M, C, K, f, np.asarray(wheel_index, np.int64)
+
+
+@numba.njit(cache=True)
+def _contact_forces(delta0, Cmat, CH, F):
+    """Newton on F = C_H⟨δ₀ − C·F⟩₊^{3/2}, from the current F; returns the iterations."""
+    nw = F.shape[0]
+    for it in range(1, NEWTON_MAX_ITERATIONS + 1):
+        d = delta0 - Cmat @ F
+        R = np.empty(nw)
+        J = np.eye(nw)
+        scale = 0.0
+        for i in range(nw):
+            di = d[i] if d[i] > 0.0 else 0.0
+            R[i] = F[i] - CH[i] * di ** 1.5
+            scale = max(scale, abs(F[i]), CH[i] * di ** 1.5)
+            g = 1.5 * CH[i] * math.sqrt(di)
+            for j in range(nw):
+                J[i, j] += g * Cmat[i, j]
+        step = np.linalg.solve(J, R)
+        F -= step
+        for i in range(nw):
+            if F[i] < 0.0:
+                F[i] = 0.0
+        if np.abs(step).max() <= 1e-10 * (scale + 1.0):
+            return it
+    return NEWTON_MAX_ITERATIONS + 1
+
+
+@numba.njit(cache=True)
+def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, r, rd, rdd,
+                    CH, wheel_index, veh_mass, veh_damp, veh_ainv, veh_gravity, Cveh, G_nn,
+                    z_rows, z_index, use_z, u, q, F, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
+                    out_qdd, out_z, out_zd, out_zdd, out_force, out_iterations):
+    """Newmark stepping with Hertzian contact; q holds vehicle and wheel DOFs."""
+    a0, a1, a2, a3, a4, a5 = nm[0], nm[1], nm[2], nm[3], nm[4], nm[5]
+    nt, nw, _ = dofs.shape
+    n = u.shape[0]
+    nq = q.shape[0]
+    v = np.zeros(n)
+    a = np.zeros(n)
+    qd = np.zeros(nq)
+    qdd = np.zeros(nq)
+    K = (m_band.shape[0] - 1) // 2
+    Ah_pad = np.zeros(n + 2 * K)
+    Bh_pad = np.zeros(n + 2 * K)
+    Ah = Ah_pad[K:K + n]
+    Bh = Bh_pad[K:K + n]
+    rhs = np.zeros(n)
+    y = np.zeros(n)
+    work = np.zeros(n)
+    Aq = np.zeros(nq)
+    Bq = np.zeros(nq)
+    fq = np.zeros(nq)
+    tmp = np.zeros(nq)
+    zq = np.zeros(nq)
+    delta0 = np.zeros(nw)
+    Cmat = np.zeros((nw, nw))
+    for step in range(nt):
+        if step > 0:
+            _band_matvec(m_band, c_band, Ah_pad, Bh_pad, rhs)
+            for c in range(nq):
+                Aq[c] = a0 * q[c] + a2 * qd[c] + a3 * qdd[c]
+                Bq[c] = a1 * q[c] - a4 * qd[c] - a5 * qdd[c]
+            _matvec(veh_mass, Aq, fq)
+            _matvec(veh_damp, Bq, tmp)
+            for c in range(nq):
+                fq[c] += tmp[c] + veh_gravity[c]
+            for i in range(n):
+                y[i] = rhs[i]
+            band_solve(rows, cols, inv_diag, y, work)
+            _matvec(veh_ainv, fq, zq)
+            for i in range(nw):
+                delta0[i] = _dot4(N0[step, i], y, dofs[step, i]) + r[step, i] - zq[wheel_index[i]]
+                for j in range(nw):
+                    Cmat[i, j] = G_nn[step, i, j] + Cveh[i, j]
+            out_iterations[step] = _contact_forces(delta0, Cmat, CH, F)
+            if use_z:
+                for i in range(nw):
+                    d = dofs[step, i]
+                    for b in range(4):
+                        coef = N0[step, i, b] * F[i]
+                        if coef != 0.0:
+                            row = z_rows[z_index[d[b]]]
+                            for j in range(n):
+                                y[j] -= coef * row[j]
+            else:
+                for i in range(nw):
+                    d = dofs[step, i]
+                    for b in range(4):
+                        rhs[d[b]] -= N0[step, i, b] * F[i]
+                for i in range(n):
+                    y[i] = rhs[i]
+                band_solve(rows, cols, inv_diag, y, work)
+            for i in range(nw):
+                fq[wheel_index[i]] += F[i]
+            _matvec(veh_ainv, fq, tmp)
+            for c in range(nq):
+                qc = tmp[c]
+                qd[c] = a1 * qc - Bq[c]
+                qdd[c] = a0 * qc - Aq[c]
+                q[c] = qc
+            for i in range(n):
+                ui = y[i]
+                vi = a1 * ui - Bh[i]
+                ai = a0 * ui - Ah[i]
+                u[i] = ui
+                v[i] = vi
+                a[i] = ai
+        for i in range(n):
+            Ah[i] = a0 * u[i] + a2 * v[i] + a3 * a[i]
+            Bh[i] = a1 * u[i] - a4 * v[i] - a5 * a[i]
+        for k in range(rec_dofs.shape[0]):
+            out_u[step, k] = u[rec_dofs[k]]
+            out_v[step, k] = v[rec_dofs[k]]
+            out_a[step, k] = a[rec_dofs[k]]
+        out_q[step] = q
+        out_qd[step] = qd
+        out_qdd[step] = qdd
+        for i in range(nw):
+            w = wheel_index[i]
+            out_z[step, i] = q[w]
+            out_zd[step, i] = qd[w]
+            out_zdd[step, i] = qdd[w]
+            out_force[step, i] = -F[i]          # TTB-2D sign: negative = compression
+
+
+def static_contact(K0_solve, n: int, dofs, N, r, CH, train, loads_N):
+    """Static equilibrium with Hertzian contact.
+
+    The half car (and the sprung mass) is statically determinate on its wheels, so the contact
+    forces are the static wheel loads P_i; the rail sags under them, each wheel sits δ_i =
+    (P_i/C_H)^{2/3} below the rail surface, and the suspension follows: K_v q = f_v + Bᵀ(k_p z).
+    Returns (u, q with the wheel DOFs, F).
+    """
+    f = np.zeros(n)
+    np.add.at(f, dofs, -N * loads_N[:, None])
+    u = K0_solve(f)
+    z = (N * u[dofs]).sum(axis=1) + r - (loads_N / CH) ** (2.0 / 3.0)
+    q, start = [], 0
+    for veh in train.vehicles:
+        zw = z[start:start + veh.n_wheels]
+        q.append(np.linalg.solve(veh.stiffness, veh.gravity_load_N
+                                 + veh.wheel_map.T @ (veh.primary_stiffness_N_m * zw)))
+        q.append(zw)
+        start += veh.n_wheels
+    return u, np.concatenate(q), loads_N.copy()
+
+
+def simulate_hertz(infra, train, profile, settings, record_dofs):
+    """One crossing with Hertzian wheel–rail contact (RawResponse as the bonded solver)."""
+    import time
+
+    from .banded import factorize, narrow_ordering
+    from .coupled import RawResponse, wheel_kinematics
+    from .kernels import compliance_rows, full_band, schur_matrices
+    from .newmark import newmark_constants, scheme, time_grid
+
+    clock = time.perf_counter
+    t0 = clock()
+    lay = infra.layout
+    t_s = time_grid(lay.travel_m, train.speed_m_s, settings.max_frequency_hz, settings.dt_s)
+    nm = newmark_constants(*scheme(settings.newmark), t_s[1] - t_s[0])
+    x_front, wheels = wheel_kinematics(infra, train, t_s, profile, False)
+    nw = train.n_wheels
+    CH = np.full(nw, settings.hertz_coefficient_N_m1_5 or zhai_chen_coefficient(settings.wheel_radius_m))
+    M, C, K, f, wheel_index = wheel_vehicle_matrices(train)
+    loads = -np.concatenate([static_wheel_loads_N(veh) for veh in train.vehicles])
+
+    K0 = infra.stiffness + sp.diags(infra.fixed.astype(float))
+    kfac = factorize(K0, narrow_ordering(K0, infra.dof_x_m))
+    free = ~infra.fixed[wheels.dofs[0]]
+    u0, q0, F0 = static_contact(kfac.solve, infra.n_dofs, wheels.dofs[0], wheels.N[0] * free,
+                                wheels.r_m[0], CH, train, -loads)
+    t_setup = clock()
+
+    A0 = infra.stiffness + nm[0] * infra.mass + nm[1] * infra.damping + sp.diags(infra.fixed.astype(float))
+    fac = factorize(A0, narrow_ordering(A0, infra.dof_x_m))
+    inv = fac.inverse_perm
+    m_band = full_band(infra.mass, fac.perm, fac.bandwidth)
+    c_band = full_band(infra.damping, fac.perm, fac.bandwidth)
+    dofs_p = inv[wheels.dofs]
+    t_factor = clock()
+
+    beam = infra.running
+    run_dofs = np.concatenate([beam.dof_w, beam.dof_theta])
+    run_local = np.zeros(infra.n_dofs, np.int64)
+    run_local[run_dofs] = np.arange(len(run_dofs))
+    cols = inv[run_dofs]
+    zc = compliance_rows(fac.rows, fac.cols, fac.inv_diag, cols)
+    S = schur_matrices(zc, run_local[wheels.dofs], dofs_p, wheels.N, wheels.N, wheels.N,
+                       np.zeros(nw), np.zeros((nw, nw)))
+    G_nn = S - np.eye(nw)[None]
+    z_index = np.zeros(infra.n_dofs, np.int64)
+    z_index[cols] = np.arange(len(cols))
+    Av_inv = np.linalg.inv(K + nm[0] * M + nm[1] * C)
+    Cveh = np.ascontiguousarray(Av_inv[np.ix_(wheel_index, wheel_index)])
+    t_schur = clock()
+
+    nt = len(t_s)
+    rec = np.asarray(record_dofs, np.int64)
+    out = {k: np.empty((nt, len(rec))) for k in ("u", "v", "a")}
+    outq = {k: np.empty((nt, len(q0))) for k in ("q", "qd", "qdd")}
+    outw = {k: np.empty((nt, nw)) for k in ("z", "zd", "zdd", "F")}
+    iterations = np.zeros(nt, np.int64)
+    u = u0[fac.perm].copy()
+    q = q0.copy()
+    F = F0.copy()
+    integrate_hertz(fac.rows, fac.cols, fac.inv_diag, m_band, c_band, nm, dofs_p, wheels.N,
+                    wheels.dN, wheels.d2N, wheels.r_m, wheels.r_dot_m_s, wheels.r_ddot_m_s2, CH,
+                    wheel_index, M, C, Av_inv, f, Cveh, G_nn, zc, z_index, True, u, q, F,
+                    inv[rec], out["u"], out["v"], out["a"], outq["q"], outq["qd"], outq["qdd"],
+                    outw["z"], outw["zd"], outw["zdd"], outw["F"], iterations)
+    t_end = clock()
+    keep = np.setdiff1d(np.arange(len(q0)), wheel_index)
+    return RawResponse(
+        t_s=t_s, x_front_m=x_front, wheels=wheels, record_dofs=rec,
+        u=out["u"], v=out["v"], a=out["a"], q=outq["q"][:, keep], qd=outq["qd"][:, keep],
+        qdd=outq["qdd"][:, keep], wheel_disp_m=outw["z"], wheel_vel_m_s=outw["zd"],
+        wheel_accel_m_s2=outw["zdd"], contact_force_N=outw["F"], static_wheel_load_N=loads,
+        dt_s=t_s[1] - t_s[0], n_dofs=infra.n_dofs + len(q0), bandwidth=fac.bandwidth,
+        support_force_N=np.zeros((nt, 0)), support_closed=np.zeros((nt, 0), bool),
+        active_set_passes=iterations,
+        timings_s={"setup": t_setup - t0, "factorize": t_factor - t_setup,
+                   "schur": t_schur - t_factor, "integrate": t_end - t_schur})
