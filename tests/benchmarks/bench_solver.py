@@ -32,8 +32,12 @@ def bench_case(label: str, file: str, repeat: int) -> dict:
     t0 = time.perf_counter()
     first = simulate(scenario)
     first_s = time.perf_counter() - t0
-    runs = [simulate(scenario) for _ in range(repeat)]
-    best = min(runs, key=lambda r: r.wall_time_s)
+    best = first
+    for _ in range(repeat):                         # keep one result alive at a time
+        r = simulate(scenario)
+        if r.wall_time_s < best.wall_time_s:
+            best = r
+        del r
     t = best.timings_s
     solve = t["setup"] + t["factorize"] + t["schur"] + t["integrate"]
     print(f"\n{label} ({file})")
@@ -47,7 +51,6 @@ def bench_case(label: str, file: str, repeat: int) -> dict:
           f"({best.n_steps / t['integrate']:,.0f} steps/s, {t['integrate'] / best.n_steps * 1e6:.1f} µs/step)")
     print(f"    post-processing    {t['postprocess'] * 1e3:8.1f} ms")
     print(f"  solve total {solve:.3f} s")
-    del first
     return {"scenario": scenario, "wall": best.wall_time_s, "steps": best.n_steps}
 
 
