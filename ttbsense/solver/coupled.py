@@ -257,6 +257,43 @@ def _static_state(infra: Infrastructure, train: Train, wheels: Wheels, settings:
     return sol[:n], sol[n:], closed
 
 
+@dataclass(frozen=True, eq=False)
+class InfrastructureOperators:
+    """The constant effective matrix A₀ = K + M/(βΔt²) + γC/(βΔt), factorised once, its M and C
+    bands in the same ordering, and the running-beam DOFs where the wheels act."""
+
+    fac: object
+    m_band: np.ndarray
+    c_band: np.ndarray
+    run_cols: np.ndarray        # permuted DOFs of the running beam (w, θ of every node)
+    run_local: np.ndarray       # natural DOF -> index among the running-beam DOFs
+
+    def compliance(self) -> np.ndarray:
+        """A₀⁻¹ columns at the running-beam DOFs, as rows (n_run, n) in permuted order."""
+        return compliance_rows(self.fac.rows, self.fac.cols, self.fac.inv_diag, self.run_cols)
+
+    def correction(self, zc: np.ndarray, n_wheels: int):
+        """(use_z, z_rows, z_index): keep the columns for the per-step correction when cheaper
+        than a second solve and small enough."""
+        z_index = np.zeros(len(self.run_local), np.int64)
+        if n_wheels <= Z_CORRECTION_MAX_WHEELS and zc.nbytes <= Z_CORRECTION_MAX_BYTES:
+            z_index[self.run_cols] = np.arange(len(self.run_cols))
+            return True, zc, z_index
+        return False, np.zeros((1, 1)), z_index
+
+
+def infrastructure_operators(infra: Infrastructure, nm: np.ndarray) -> InfrastructureOperators:
+    A0 = (infra.stiffness + nm[0] * infra.mass + nm[1] * infra.damping
+          + sp.diags(infra.fixed.astype(float)))
+    fac = factorize(A0, narrow_ordering(A0, infra.dof_x_m))
+    run_dofs = np.concatenate([infra.running.dof_w, infra.running.dof_theta])
+    run_local = np.zeros(infra.n_dofs, np.int64)
+    run_local[run_dofs] = np.arange(len(run_dofs))
+    return InfrastructureOperators(fac, full_band(infra.mass, fac.perm, fac.bandwidth),
+                                   full_band(infra.damping, fac.perm, fac.bandwidth),
+                                   fac.inverse_perm[run_dofs], run_local)
+
+
 def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: SolverSettings,
              record_dofs: np.ndarray) -> RawResponse:
     """Integrate one crossing; record the given infrastructure DOFs (natural numbering)."""
@@ -284,21 +321,11 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
     u0, q0, closed0 = _static_state(infra, train, wheels, settings, loads)
     t_setup = clock()
 
-    # Constant effective matrix of the infrastructure, factorised once.
-    fixed = infra.fixed.astype(float)
-    A0 = infra.stiffness + nm[0] * infra.mass + nm[1] * infra.damping + sp.diags(fixed)
-    fac = factorize(A0, narrow_ordering(A0, infra.dof_x_m))
-    inv = fac.inverse_perm
-    m_band = full_band(infra.mass, fac.perm, fac.bandwidth)
-    c_band = full_band(infra.damping, fac.perm, fac.bandwidth)
+    ops = infrastructure_operators(infra, nm)
+    fac, m_band, c_band, inv = ops.fac, ops.m_band, ops.c_band, ops.fac.inverse_perm
     dofs_p = inv[wheels.dofs]
     t_factor = clock()
 
-    # Schur matrices from A₀⁻¹ at the running-beam DOFs.
-    beam = infra.running
-    run_dofs = np.concatenate([beam.dof_w, beam.dof_theta])
-    run_local = np.full(infra.n_dofs, 0, np.int64)
-    run_local[run_dofs] = np.arange(len(run_dofs))
     use_z = False
     z_rows = np.zeros((1, 1))
     z_index = np.zeros(infra.n_dofs, np.int64)
@@ -307,14 +334,10 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
     B = train.wheel_map()
     H = B @ veh_ainv @ B.T
     if settings.interaction:
-        cols = inv[run_dofs]
-        zc = compliance_rows(fac.rows, fac.cols, fac.inv_diag, cols)
-        S = schur_matrices(zc, run_local[wheels.dofs], dofs_p, wheels.N, W, E, kappa, H)
+        zc = ops.compliance()
+        S = schur_matrices(zc, ops.run_local[wheels.dofs], dofs_p, wheels.N, W, E, kappa, H)
         s_inv = np.linalg.inv(S)
-        use_z = nw <= Z_CORRECTION_MAX_WHEELS and zc.nbytes <= Z_CORRECTION_MAX_BYTES
-        if use_z:
-            z_rows = zc
-            z_index[cols] = np.arange(len(cols))
+        use_z, z_rows, z_index = ops.correction(zc, nw)
         del zc
     else:
         s_inv = np.zeros((1, nw, nw))

@@ -207,8 +207,8 @@ def simulate_hertz(infra, train, profile, settings, record_dofs):
     import time
 
     from .banded import factorize, narrow_ordering
-    from .coupled import RawResponse, wheel_kinematics
-    from .kernels import compliance_rows, full_band, schur_matrices
+    from .coupled import RawResponse, infrastructure_operators, wheel_kinematics
+    from .kernels import schur_matrices
     from .newmark import newmark_constants, scheme, time_grid
 
     clock = time.perf_counter
@@ -229,25 +229,17 @@ def simulate_hertz(infra, train, profile, settings, record_dofs):
                                 wheels.r_m[0], CH, train, -loads)
     t_setup = clock()
 
-    A0 = infra.stiffness + nm[0] * infra.mass + nm[1] * infra.damping + sp.diags(infra.fixed.astype(float))
-    fac = factorize(A0, narrow_ordering(A0, infra.dof_x_m))
-    inv = fac.inverse_perm
-    m_band = full_band(infra.mass, fac.perm, fac.bandwidth)
-    c_band = full_band(infra.damping, fac.perm, fac.bandwidth)
+    ops = infrastructure_operators(infra, nm)
+    fac, inv = ops.fac, ops.fac.inverse_perm
     dofs_p = inv[wheels.dofs]
     t_factor = clock()
 
-    beam = infra.running
-    run_dofs = np.concatenate([beam.dof_w, beam.dof_theta])
-    run_local = np.zeros(infra.n_dofs, np.int64)
-    run_local[run_dofs] = np.arange(len(run_dofs))
-    cols = inv[run_dofs]
-    zc = compliance_rows(fac.rows, fac.cols, fac.inv_diag, cols)
-    S = schur_matrices(zc, run_local[wheels.dofs], dofs_p, wheels.N, wheels.N, wheels.N,
+    zc = ops.compliance()
+    S = schur_matrices(zc, ops.run_local[wheels.dofs], dofs_p, wheels.N, wheels.N, wheels.N,
                        np.zeros(nw), np.zeros((nw, nw)))
-    G_nn = S - np.eye(nw)[None]
-    z_index = np.zeros(infra.n_dofs, np.int64)
-    z_index[cols] = np.arange(len(cols))
+    G_nn = S - np.eye(nw)[None]                                # NᵀA₀⁻¹N at every step
+    use_z, z_rows, z_index = ops.correction(zc, nw)
+    del zc
     Av_inv = np.linalg.inv(K + nm[0] * M + nm[1] * C)
     Cveh = np.ascontiguousarray(Av_inv[np.ix_(wheel_index, wheel_index)])
     t_schur = clock()
@@ -261,9 +253,9 @@ def simulate_hertz(infra, train, profile, settings, record_dofs):
     u = u0[fac.perm].copy()
     q = q0.copy()
     F = F0.copy()
-    integrate_hertz(fac.rows, fac.cols, fac.inv_diag, m_band, c_band, nm, dofs_p, wheels.N,
+    integrate_hertz(fac.rows, fac.cols, fac.inv_diag, ops.m_band, ops.c_band, nm, dofs_p, wheels.N,
                     wheels.dN, wheels.d2N, wheels.r_m, wheels.r_dot_m_s, wheels.r_ddot_m_s2, CH,
-                    wheel_index, M, C, Av_inv, f, Cveh, G_nn, zc, z_index, True, u, q, F,
+                    wheel_index, M, C, Av_inv, f, Cveh, G_nn, z_rows, z_index, use_z, u, q, F,
                     inv[rec], out["u"], out["v"], out["a"], outq["q"], outq["qd"], outq["qdd"],
                     outw["z"], outw["zd"], outw["zdd"], outw["F"], iterations)
     t_end = clock()
