@@ -95,3 +95,46 @@ def test_hertz_options_are_validated():
         Scenario.from_dict({**BASE, "solver": {"contact": "hertzian"}})
     with pytest.raises(ScenarioError, match=r"hertz_coefficient_N_m1_5: got -1"):
         Scenario.from_dict({**BASE, "solver": {"contact": "hertz", "hertz_coefficient_N_m1_5": -1.0}})
+
+
+def _defect_case(defect, contact="hertz"):
+    return simulate(Scenario.from_dict({
+        "train": {"preset": "Manchester_x1", "speed_km_h": 120}, "bridge": {"length_m": 12},
+        "geometry": {"approach_length_m": 20, "after_length_m": 3},
+        "track": {"defects": [defect]}, "solver": {"contact": contact, "max_frequency_hz": 1000}}))
+
+
+def test_defect_shapes():
+    from ttbsense.defects import DippedJoint, Step, WheelFlat
+
+    x = np.linspace(-2, 2, 4001)
+    h, _, _ = DippedJoint(0.0, angle_rad=0.01, half_length_m=0.3).shape(x)
+    assert h.min() == pytest.approx(-0.003, rel=1e-9) and h[0] == 0 and h[-1] == 0
+    h, h1, _ = Step(0.0, height_m=0.002, ramp_m=0.05).shape(x)
+    assert h[0] == 0 and h[-1] == pytest.approx(0.002) and np.all(np.diff(h) >= 0)
+    np.testing.assert_allclose(np.gradient(h, x), h1, atol=2e-3 * h1.max())
+    flat = WheelFlat(length_m=0.06, wheel_radius_m=0.46)
+    assert flat.depth_m == pytest.approx(0.06**2 / (16 * 0.46))
+    s = np.linspace(0, 3 * 2 * np.pi * 0.46, 200001)
+    h, _, _ = flat.shape(s)
+    assert h.min() == pytest.approx(-flat.depth_m, rel=1e-6)
+    assert (np.diff((h < 0).astype(int)) == 1).sum() == 3          # once per turn, 3 turns
+
+
+def test_wheel_flat_impacts_repeat_once_per_turn_and_never_pull():
+    r = _defect_case({"type": "wheel_flat", "vehicle": 0, "wheel": 0, "length_m": 0.06})
+    F = r.vehicles[0].contact_force_N[:, 0]
+    assert F.min() >= 0.0 and F.max() > 2 * r.vehicles[0].static_wheel_load_N[0]
+    peaks = r.t_s[1:-1][(F[1:-1] > 2 * F[0]) & (F[1:-1] >= F[:-2]) & (F[1:-1] >= F[2:])]
+    turn = 2 * np.pi * 0.46 / (120 / 3.6)
+    starts = peaks[np.concatenate([[True], np.diff(peaks) > 0.5 * turn])]
+    np.testing.assert_allclose(np.diff(starts), turn, rtol=0.05)
+    bonded = _defect_case({"type": "wheel_flat", "vehicle": 0, "wheel": 0, "length_m": 0.06}, "bonded")
+    assert bonded.vehicles[0].contact_force_N[:, 0].min() < 0          # bonded wheels pull the rail
+
+
+def test_bad_defects():
+    with pytest.raises(ScenarioError, match=r"track.defects\[0\].type.*Did you mean 'step'"):
+        Scenario.from_dict({**BASE, "track": {"defects": [{"type": "stepp", "x_from_bridge_m": 0}]}})
+    with pytest.raises(ScenarioError, match=r"length_m: got -1"):
+        Scenario.from_dict({**BASE, "track": {"defects": [{"type": "wheel_flat", "length_m": -1}]}})

@@ -18,6 +18,7 @@ from .catalog import (
     get_track, get_train, get_vehicle, simply_supported,
 )
 from .damage import SupportChange, damage_from_dict
+from .defects import defect_from_dict
 from .environment import Environment, with_payload
 from .errors import ScenarioError, check_keys, require, unknown_name
 from .track_defects import hanging_from_dict
@@ -87,6 +88,7 @@ class Scenario:
     sleepers_from_bridge: tuple[int, ...] = ()  # extra sleepers whose support force is recorded
     damage: tuple = ()                          # bridge damage (ttbsense.damage)
     hanging_sleepers: tuple = ()                # track defects (ttbsense.track_defects)
+    defects: tuple = ()                         # rail and wheel defects (ttbsense.defects)
     environment: Environment = Environment()
     sensors: tuple = ()                         # ttbsense.sensors.SensorSpec
     sensor_seed: int | None = None
@@ -249,12 +251,13 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
     speed = train["speed_m_s"] if "speed_m_s" in train else train["speed_km_h"] / 3.6
     require(isinstance(speed, (int, float)) and speed > 0, "train.speed", speed, "> 0")
 
-    tr = _table(data, "track", {"preset", "overrides", "hanging_sleepers"})
+    tr = _table(data, "track", {"preset", "overrides", "hanging_sleepers", "defects"})
     preset = tr.get("preset", "Zhai2004")
     track = None if preset == TRACKLESS else _override(get_track(preset), tr.get("overrides", {}), "track")
     hs = tr.get("hanging_sleepers", [])
     require(isinstance(hs, list), "track.hanging_sleepers", hs, "a list of tables")
     hanging = tuple(hanging_from_dict(h, f"track.hanging_sleepers[{i}]") for i, h in enumerate(hs))
+    defects = tuple(defect_from_dict(d, f"track.defects[{i}]") for i, d in enumerate(tr.get("defects", [])))
 
     br = _table(data, "bridge", {"preset", "length_m", "supports", "overrides", "damage"})
     bridge = get_bridge(br.get("preset", "Xia2003_50m"))
@@ -285,7 +288,7 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
         irregularity=Irregularity(**irr), geometry=geometry, solver=SolverSettings(**sol),
         sections_m=tuple(float(x) for x in out.get("sections_m", ())), damage=damage,
         sleepers_from_bridge=tuple(int(k) for k in out.get("sleepers_from_bridge", ())),
-        hanging_sleepers=hanging, environment=env, payload_kg=tuple(float(p) for p in payload),
+        hanging_sleepers=hanging, defects=defects, environment=env, payload_kg=tuple(float(p) for p in payload),
         name=str(data.get("name", "scenario")), train_name=train.get("preset"), track_name=preset,
     )
     scenario = _with_sensors(scenario, _table(data, "sensors", {"layouts", "sensor", "seed"}))

@@ -69,7 +69,7 @@ def build(scenario: Scenario) -> Model:
                                  scenario.hanging_sleepers)
     _, offsets = axle_layout(scenario.vehicles)
     train = Train(tuple(vehicle_model(v) for v in scenario.vehicles), tuple(offsets),
-                  scenario.speed_m_s)
+                  scenario.speed_m_s, scenario.defects)
     return Model(scenario, layout, infra, train, profile_of(scenario, layout))
 
 

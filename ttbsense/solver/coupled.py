@@ -65,6 +65,7 @@ class Train:
     vehicles: tuple[VehicleModel, ...]
     axle_offsets_m: tuple[np.ndarray, ...]   # per vehicle: distance behind the train's leading axle
     speed_m_s: float
+    defects: tuple = ()                      # rail and wheel defects (ttbsense.defects)
 
     @property
     def wheel_offsets_m(self) -> np.ndarray:
@@ -169,6 +170,11 @@ def wheel_kinematics(infra: Infrastructure, train: Train, t_s: np.ndarray, profi
     else:
         rd = v * profile.evaluate(x, 1, method)
         rdd = v * v * profile.evaluate(x, 2, method)
+    if train.defects:
+        from ..defects import add_defects
+
+        travel = x - x[:1]                         # each wheel's rolled distance since t = 0
+        add_defects(train.defects, x, travel, lay.bridge_start_m, train.wheel_slices(), v, r, rd, rdd)
     return x_front, Wheels(x, on_beam, dofs, N, dN, d2N, r, rd, rdd)
 
 
