@@ -138,3 +138,19 @@ def test_bad_defects():
         Scenario.from_dict({**BASE, "track": {"defects": [{"type": "stepp", "x_from_bridge_m": 0}]}})
     with pytest.raises(ScenarioError, match=r"length_m: got -1"):
         Scenario.from_dict({**BASE, "track": {"defects": [{"type": "wheel_flat", "length_m": -1}]}})
+
+
+@pytest.mark.slow
+def test_impact_force_over_a_dip_converges_with_the_time_step(tmp_path):
+    x = np.arange(0, 200, 0.005)
+    dip = -0.012 * np.exp(-np.minimum(((x - 40.0) / 0.3) ** 2, 50.0))
+    path = tmp_path / "dip.csv"
+    np.savetxt(path, np.column_stack([x, dip]), delimiter=",", header="x_m,r_m", comments="")
+    peaks = []
+    for f_max in (1000, 2000, 4000):
+        r = simulate(Scenario.from_dict({"train": {"preset": "Manchester_x1", "speed_km_h": 160},
+                                         "bridge": {"length_m": 20}, "irregularity": {"file": str(path)},
+                                         "solver": {"contact": "hertz", "max_frequency_hz": f_max}}))
+        peaks.append(r.vehicles[0].contact_force_N.max())
+    d1, d2 = abs(peaks[1] - peaks[0]), abs(peaks[2] - peaks[1])
+    assert d2 < d1 and d2 < 0.05 * peaks[2], peaks
