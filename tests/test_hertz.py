@@ -14,7 +14,7 @@ from ttbsense.scenario import Scenario
 from ttbsense.simulation import build, simulate
 from ttbsense.solver.banded import factorize, narrow_ordering
 from ttbsense.solver.coupled import wheel_kinematics
-from ttbsense.solver.hertz import static_contact, zhai_chen_coefficient
+from ttbsense.solver.hertz import local_compliance, static_contact, zhai_chen_coefficient
 from ttbsense.solver.newmark import time_grid
 from ttbsense.vehicle import static_wheel_loads_N
 
@@ -44,9 +44,11 @@ def test_static_compression_is_P_over_CH_to_the_two_thirds():
     fac = factorize(K0, narrow_ordering(K0, infra.dof_x_m))
     P = np.concatenate([static_wheel_loads_N(v) for v in train.vehicles])
     CH = np.full(4, zhai_chen_coefficient(0.46))
-    u, q, F = static_contact(fac.solve, infra.n_dofs, wheels.dofs[0], wheels.N[0], wheels.r_m[0], CH, train, P)
+    c_loc = local_compliance(infra, wheels)[0]
+    u, q, F = static_contact(fac.solve, infra.n_dofs, wheels.dofs[0], wheels.N[0], wheels.r_m[0], CH, train,
+                             P, c_loc)
     z = q[6:10]
-    delta = (wheels.N[0] * u[wheels.dofs[0]]).sum(axis=1) + wheels.r_m[0] - z
+    delta = (wheels.N[0] * u[wheels.dofs[0]]).sum(axis=1) - c_loc * P + wheels.r_m[0] - z
     np.testing.assert_allclose(delta, (P / CH) ** (2 / 3), rtol=1e-10)
     np.testing.assert_allclose(F, P, rtol=1e-12)
     assert np.all(delta > 1e-4) and np.all(delta < 2e-4)      # about 0.12 mm under 109 kN
@@ -154,3 +156,33 @@ def test_impact_force_over_a_dip_converges_with_the_time_step(tmp_path):
         peaks.append(r.vehicles[0].contact_force_N.max())
     d1, d2 = abs(peaks[1] - peaks[0]), abs(peaks[2] - peaks[1])
     assert d2 < d1 and d2 < 0.05 * peaks[2], peaks
+
+
+def _axle_box_lines(contact, per_sleeper):
+    v = 120 / 3.6
+    r = simulate(Scenario.from_dict({
+        "train": {"preset": "Manchester_x1", "speed_km_h": 120}, "bridge": {"length_m": 12},
+        "geometry": {"approach_length_m": 30, "after_length_m": 3, "rail_elements_per_sleeper": per_sleeper},
+        "solver": {"contact": contact, "max_frequency_hz": 1000}}))
+    t, a = r.t_s, r.vehicles[0].wheel_accel_m_s2[:, 0]
+    on = (t > 0.3) & (t < 0.9)                             # on the plain approach track
+    x = a[on] - a[on].mean()
+    spec = np.abs(np.fft.rfft(x * np.hanning(len(x))))
+    f = np.fft.rfftfreq(len(x), t[1] - t[0])
+
+    def line(f0):
+        k = np.argmin(np.abs(f - f0))
+        return spec[max(k - 2, 0):k + 3].max()
+
+    return line(v / 0.6), line(v / (0.6 / per_sleeper))
+
+
+def test_axle_box_spectrum_shows_sleeper_passing_not_element_passing():
+    """Smooth track: the sleeper-passing line v/0.6 m dominates and does not depend on the rail
+    mesh; the element-passing line stays below 10 % of it (bonded wheels: 42 %)."""
+    s2, e2 = _axle_box_lines("hertz", 2)
+    s4, e4 = _axle_box_lines("hertz", 4)
+    assert abs(s4 / s2 - 1) < 0.05
+    assert e2 < 0.1 * s2 and e4 < 0.1 * s4
+    sb, eb = _axle_box_lines("bonded", 2)
+    assert eb > 0.3 * sb

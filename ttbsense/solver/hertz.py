@@ -84,7 +84,7 @@ def _contact_forces(delta0, Cmat, CH, F):
 
 @numba.njit(cache=True)
 def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, r, rd, rdd,
-                    CH, wheel_index, veh_mass, veh_damp, veh_ainv, veh_gravity, Cveh, G_nn,
+                    CH, wheel_index, veh_mass, veh_damp, veh_ainv, veh_gravity, Cveh, G_nn, c_local,
                     z_rows, z_index, use_z, u, q, F, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
                     out_qdd, out_z, out_zd, out_zdd, out_force, out_iterations):
     """Newmark stepping with Hertzian contact; q holds vehicle and wheel DOFs."""
@@ -129,6 +129,7 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
                 delta0[i] = _dot4(N0[step, i], y, dofs[step, i]) + r[step, i] - zq[wheel_index[i]]
                 for j in range(nw):
                     Cmat[i, j] = G_nn[step, i, j] + Cveh[i, j]
+                Cmat[i, i] += c_local[step, i]
             out_iterations[step] = _contact_forces(delta0, Cmat, CH, F)
             if use_z:
                 for i in range(nw):
@@ -180,18 +181,35 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
             out_force[step, i] = -F[i]          # TTB-2D sign: negative = compression
 
 
-def static_contact(K0_solve, n: int, dofs, N, r, CH, train, loads_N):
+def local_compliance(infra, wheels) -> np.ndarray:
+    """Deflection per unit load under a point load inside a rail element, beyond the Hermite
+    interpolation of the nodal solution: ξ³(a − ξ)³/(3·EI·a³) (the element clamped at its nodes).
+
+    The FE nodal values are exact, but N·u misses this in-element part; without it the contact
+    point rises and falls once per element and puts an element-passing line into the wheel
+    acceleration. Zero off the beam and in elements touching a fixed DOF.
+    """
+    beam = infra.running
+    elem, xi, inside = beam.locate(wheels.x_m)
+    a = beam.element_length_m[elem]
+    EI = beam.EI_ends_Nm2[elem].mean(axis=-1)
+    free = ~infra.fixed[beam.element_dofs[elem]].any(axis=-1)
+    return np.where(inside & free, xi**3 * (a - xi) ** 3 / (3 * EI * a**3), 0.0)
+
+
+def static_contact(K0_solve, n: int, dofs, N, r, CH, train, loads_N, c_local=0.0):
     """Static equilibrium with Hertzian contact.
 
     The half car (and the sprung mass) is statically determinate on its wheels, so the contact
     forces are the static wheel loads P_i; the rail sags under them, each wheel sits δ_i =
-    (P_i/C_H)^{2/3} below the rail surface, and the suspension follows: K_v q = f_v + Bᵀ(k_p z).
+    (P_i/C_H)^{2/3} below the rail surface (whose point under the load sags by N·u plus the
+    in-element ``c_local``·P), and the suspension follows: K_v q = f_v + Bᵀ(k_p z).
     Returns (u, q with the wheel DOFs, F).
     """
     f = np.zeros(n)
     np.add.at(f, dofs, -N * loads_N[:, None])
     u = K0_solve(f)
-    z = (N * u[dofs]).sum(axis=1) + r - (loads_N / CH) ** (2.0 / 3.0)
+    z = (N * u[dofs]).sum(axis=1) - c_local * loads_N + r - (loads_N / CH) ** (2.0 / 3.0)
     q, start = [], 0
     for veh in train.vehicles:
         zw = z[start:start + veh.n_wheels]
@@ -225,8 +243,9 @@ def simulate_hertz(infra, train, profile, settings, record_dofs):
     K0 = infra.stiffness + sp.diags(infra.fixed.astype(float))
     kfac = factorize(K0, narrow_ordering(K0, infra.dof_x_m))
     free = ~infra.fixed[wheels.dofs[0]]
+    c_local = local_compliance(infra, wheels)
     u0, q0, F0 = static_contact(kfac.solve, infra.n_dofs, wheels.dofs[0], wheels.N[0] * free,
-                                wheels.r_m[0], CH, train, -loads)
+                                wheels.r_m[0], CH, train, -loads, c_local[0])
     t_setup = clock()
 
     ops = infrastructure_operators(infra, nm)
@@ -255,7 +274,7 @@ def simulate_hertz(infra, train, profile, settings, record_dofs):
     F = F0.copy()
     integrate_hertz(fac.rows, fac.cols, fac.inv_diag, ops.m_band, ops.c_band, nm, dofs_p, wheels.N,
                     wheels.dN, wheels.d2N, wheels.r_m, wheels.r_dot_m_s, wheels.r_ddot_m_s2, CH,
-                    wheel_index, M, C, Av_inv, f, Cveh, G_nn, z_rows, z_index, use_z, u, q, F,
+                    wheel_index, M, C, Av_inv, f, Cveh, G_nn, c_local, z_rows, z_index, use_z, u, q, F,
                     inv[rec], out["u"], out["v"], out["a"], outq["q"], outq["qd"], outq["qdd"],
                     outw["z"], outw["zd"], outw["zdd"], outw["F"], iterations)
     t_end = clock()
