@@ -235,20 +235,24 @@ def plan(recipe: Recipe) -> list[Task]:
 
 
 def validate(recipe: Recipe, tasks: list[Task]) -> dict:
-    """Build every scenario before any work; estimate time and size."""
+    """Build every scenario before any work; samples per sensor, time and size estimates."""
     from .simulation import layout_of
 
     samples = 0
+    n_samples: dict[str, int] = {}
     for t in tasks:
         try:
             sc = Scenario.from_dict(t.scenario)
         except ScenarioError as err:
             raise ScenarioError(f"recipe {recipe.name!r}, crossing {t.solve}: {err}") from None
         duration = layout_of(sc).travel_m / sc.speed_m_s
-        samples += sum(int(duration * s.rate_hz) + 1 for s in sc.sensors) * len(t.crossing_ids)
+        for s in sc.sensors:
+            k = int(math.floor(duration * s.rate_hz + 1e-9)) + 1
+            n_samples[s.id] = max(n_samples.get(s.id, 0), k)
+            samples += k * len(t.crossing_ids)
     n = sum(len(t.crossing_ids) for t in tasks)
     return {"solves": len(tasks), "crossings": n, "estimated_cpu_s": 0.4 * len(tasks),
-            "estimated_bytes": 8 * samples}
+            "estimated_bytes": 8 * samples, "n_samples": n_samples}
 
 
 @dataclass(frozen=True, eq=False)
@@ -339,16 +343,8 @@ def generate(recipe: Recipe, root: str | Path, *, workers: int = 1, scheduler: s
     log.info("recipe %s: %d solves, %d crossings", recipe.name, info["solves"], info["crossings"])
     manifest = _read_manifest(root)
     shards = [tasks[i:i + recipe.shard_size] for i in range(0, len(tasks), recipe.shard_size)]
-    n_files = len(shards)
     specs = Scenario.from_dict(tasks[0].scenario).sensors
-    from .simulation import layout_of
-
-    n_samples = {s.id: 0 for s in specs}
-    for t in tasks:
-        sc = Scenario.from_dict(t.scenario)
-        duration = layout_of(sc).travel_m / sc.speed_m_s
-        for s in sc.sensors:
-            n_samples[s.id] = max(n_samples[s.id], int(math.floor(duration * s.rate_hz + 1e-9)) + 1)
+    n_samples = info["n_samples"]
     card = dataset_card(recipe.name, [], specs, n_samples, {}, recipe.description)
     mapper, closer = _executor(workers, scheduler)
     start = time.perf_counter()

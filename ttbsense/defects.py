@@ -10,7 +10,6 @@ Rail defects are placed from the bridge start (negative: on the approach).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
 
 import numpy as np

@@ -17,9 +17,9 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse as sp
 
-from ..vehicle import GRAVITY_M_S2, rigid_ground_state, static_wheel_loads_N
+from ..vehicle import GRAVITY_M_S2, static_wheel_loads_N
 from .banded import band_solve
-from .kernels import _band_matvec, _dot4, _matvec
+from .kernels import _advance, _dot4, _matvec, _predict
 
 NEWTON_MAX_ITERATIONS = 40
 
@@ -88,7 +88,6 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
                     z_rows, z_index, use_z, u, q, F, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
                     out_qdd, out_z, out_zd, out_zdd, out_force, out_iterations):
     """Newmark stepping with Hertzian contact; q holds vehicle and wheel DOFs."""
-    a0, a1, a2, a3, a4, a5 = nm[0], nm[1], nm[2], nm[3], nm[4], nm[5]
     nt, nw, _ = dofs.shape
     n = u.shape[0]
     nq = q.shape[0]
@@ -113,14 +112,8 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
     Cmat = np.zeros((nw, nw))
     for step in range(nt):
         if step > 0:
-            _band_matvec(m_band, c_band, Ah_pad, Bh_pad, rhs)
-            for c in range(nq):
-                Aq[c] = a0 * q[c] + a2 * qd[c] + a3 * qdd[c]
-                Bq[c] = a1 * q[c] - a4 * qd[c] - a5 * qdd[c]
-            _matvec(veh_mass, Aq, fq)
-            _matvec(veh_damp, Bq, tmp)
-            for c in range(nq):
-                fq[c] += tmp[c] + veh_gravity[c]
+            _predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_mass,
+                     veh_damp, veh_gravity, fq, tmp)
             for i in range(n):
                 y[i] = rhs[i]
             band_solve(rows, cols, inv_diag, y, work)
@@ -151,21 +144,11 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
             for i in range(nw):
                 fq[wheel_index[i]] += F[i]
             _matvec(veh_ainv, fq, tmp)
-            for c in range(nq):
-                qc = tmp[c]
-                qd[c] = a1 * qc - Bq[c]
-                qdd[c] = a0 * qc - Aq[c]
-                q[c] = qc
-            for i in range(n):
-                ui = y[i]
-                vi = a1 * ui - Bh[i]
-                ai = a0 * ui - Ah[i]
-                u[i] = ui
-                v[i] = vi
-                a[i] = ai
-        for i in range(n):
-            Ah[i] = a0 * u[i] + a2 * v[i] + a3 * a[i]
-            Bh[i] = a1 * u[i] - a4 * v[i] - a5 * a[i]
+            _advance(nm, y, u, v, a, Ah, Bh, tmp, q, qd, qdd, Aq, Bq)
+        else:
+            for i in range(n):                      # predictors of the first step (v = a = 0)
+                Ah[i] = nm[0] * u[i]
+                Bh[i] = nm[1] * u[i]
         for k in range(rec_dofs.shape[0]):
             out_u[step, k] = u[rec_dofs[k]]
             out_v[step, k] = v[rec_dofs[k]]

@@ -207,6 +207,43 @@ def _record(n, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd
 
 
 @numba.njit(cache=True)
+def _predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_mass, veh_damp,
+             veh_gravity, fq, tmp):
+    """Right-hand sides of a step: rhs = M·Â + C·B̂ (infrastructure; Â, B̂ already in the padded
+    vectors) and fq = M_v·Â_q + C_v·B̂_q + f_g (vehicles), with Â_q, B̂_q into Aq, Bq."""
+    a0, a1, a2, a3, a4, a5 = nm[0], nm[1], nm[2], nm[3], nm[4], nm[5]
+    _band_matvec(m_band, c_band, Ah_pad, Bh_pad, rhs)
+    for c in range(q.shape[0]):
+        Aq[c] = a0 * q[c] + a2 * qd[c] + a3 * qdd[c]
+        Bq[c] = a1 * q[c] - a4 * qd[c] - a5 * qdd[c]
+    _matvec(veh_mass, Aq, fq)
+    _matvec(veh_damp, Bq, tmp)
+    for c in range(q.shape[0]):
+        fq[c] += tmp[c] + veh_gravity[c]
+
+
+@numba.njit(cache=True)
+def _advance(nm, y, u, v, a, Ah, Bh, q_new, q, qd, qdd, Aq, Bq):
+    """Newmark update to the new displacements (y infrastructure, q_new vehicles):
+    v = a1·u − B̂, a = a0·u − Â; then the predictors Â, B̂ of the next step."""
+    a0, a1, a2, a3, a4, a5 = nm[0], nm[1], nm[2], nm[3], nm[4], nm[5]
+    for c in range(q.shape[0]):
+        qc = q_new[c]
+        qd[c] = a1 * qc - Bq[c]
+        qdd[c] = a0 * qc - Aq[c]
+        q[c] = qc
+    for i in range(u.shape[0]):
+        ui = y[i]
+        vi = a1 * ui - Bh[i]
+        ai = a0 * ui - Ah[i]
+        u[i] = ui
+        v[i] = vi
+        a[i] = ai
+        Ah[i] = a0 * ui + a2 * vi + a3 * ai
+        Bh[i] = a1 * ui - a4 * vi - a5 * ai
+
+
+@numba.njit(cache=True)
 def _record_supports(n, u, v, h_dofs, h_k, h_c, h_gap, closed, out_force, out_closed):
     # Unilateral support force (compression positive) k·p + c·ṗ while closed, p = −(Δu + g).
     for k in range(h_dofs.shape[0]):
@@ -254,7 +291,6 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
     fq = np.zeros(nq)
     tmp = np.zeros(nq)
     zq = np.zeros(nq)
-    tq = np.zeros(nq)
     s = np.zeros(nw)
     nh = h_dofs.shape[0]
     t = np.zeros(nh)
@@ -267,14 +303,8 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
         Ah[i] = a0 * u[i] + a2 * v[i] + a3 * a[i]
         Bh[i] = a1 * u[i] - a4 * v[i] - a5 * a[i]
     for step in range(1, nt):
-        _band_matvec(m_band, c_band, Ah_pad, Bh_pad, rhs)
-        for c in range(nq):
-            Aq[c] = a0 * q[c] + a2 * qd[c] + a3 * qdd[c]
-            Bq[c] = a1 * q[c] - a4 * qd[c] - a5 * qdd[c]
-        _matvec(veh_mass, Aq, fq)
-        _matvec(veh_damp, Bq, tmp)
-        for c in range(nq):
-            fq[c] += tmp[c] + veh_gravity[c]
+        _predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_mass, veh_damp,
+                 veh_gravity, fq, tmp)
         for i in range(nw):
             d = dofs[step, i]
             w0 = N0[step, i]
@@ -342,20 +372,7 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
                     for c in range(nq):
                         fq[c] += wheel_map[i, c] * eu
         _matvec(veh_ainv, fq, tmp)
-        for c in range(nq):
-            qc = tmp[c]
-            qd[c] = a1 * qc - Bq[c]
-            qdd[c] = a0 * qc - Aq[c]
-            q[c] = qc
-        for i in range(n):
-            ui = y[i]
-            vi = a1 * ui - Bh[i]
-            ai = a0 * ui - Ah[i]
-            u[i] = ui
-            v[i] = vi
-            a[i] = ai
-            Ah[i] = a0 * ui + a2 * vi + a3 * ai   # predictors of the next step
-            Bh[i] = a1 * ui - a4 * vi - a5 * ai
+        _advance(nm, y, u, v, a, Ah, Bh, tmp, q, qd, qdd, Aq, Bq)
         _record(step, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
                 out_qdd, dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp,
                 wheel_map, coupled, static_load, out_z, out_zd, out_zdd, out_force)
