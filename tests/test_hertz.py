@@ -186,3 +186,107 @@ def test_axle_box_spectrum_shows_sleeper_passing_not_element_passing():
     assert e2 < 0.1 * s2 and e4 < 0.1 * s4
     sb, eb = _axle_box_lines("bonded", 2)
     assert eb > 0.3 * sb
+
+
+def _dip_profile(path, depth_m, x_m, half_width_m=0.3):
+    x = np.arange(0, 100, 0.005)
+    r = -depth_m * np.exp(-np.minimum(((x - x_m) / half_width_m) ** 2, 50.0))
+    np.savetxt(path, np.column_stack([x, r]), delimiter=",", header="x_m,r_m", comments="")
+    return str(path)
+
+
+def _energy_terms(model, raw):
+    """Discrete energy terms of a Hertzian crossing (all infrastructure DOFs recorded), each as
+    its change since t = 0 (J).
+
+    Average-acceleration Newmark satisfies, for each linear subsystem M ẍ + C ẋ + K x = f_n with
+    the forces f_n it was given, ΔE = Σ ½(f_n + f_{n+1})·Δx − Σ (Δt/4)(ẋ_n + ẋ_{n+1})ᵀC(ẋ_n + ẋ_{n+1})
+    exactly (E = ½ẋᵀMẋ + ½xᵀKx). Vehicle (with its wheels; gravity as potential −fᵀq): work of the
+    contact forces on the wheels; infrastructure: work of the same forces at the moving contact
+    points. The contact itself stores V = (2/5)C_H⟨δ⟩₊^{5/2} (+ ½cF² in the rail element); the
+    energy fed in at constant speed (wheel rolling over the sloped rail and irregularity) is the
+    part of the contact work that does not change δ."""
+    from ttbsense.solver.hertz import wheel_vehicle_matrices
+
+    infra, W = model.infrastructure, raw.wheels
+    M, C, K, f, wi = wheel_vehicle_matrices(model.train)
+    nt, dt = len(raw.t_s), raw.dt_s
+    q, qd = np.zeros((nt, len(f))), np.zeros((nt, len(f)))
+    keep = np.setdiff1d(np.arange(len(f)), wi)
+    q[:, keep], qd[:, keep], q[:, wi], qd[:, wi] = raw.q, raw.qd, raw.wheel_disp_m, raw.wheel_vel_m_s
+
+    def cum(x):
+        return np.concatenate([[0.0], np.cumsum(x)])
+
+    def quad(A, x, y):
+        return np.einsum("ti,ti->t", x, (A @ y.T).T)
+
+    F = -raw.contact_force_N                                  # on the wheel, up = compression
+    z, u, v = raw.wheel_disp_m, raw.u, raw.v
+    e = {"E_vehicle": 0.5 * quad(M, qd, qd) + 0.5 * quad(K, q, q) - q @ f,
+         "D_vehicle": cum(dt / 4 * quad(C, qd[1:] + qd[:-1], qd[1:] + qd[:-1])),
+         "W_wheels": cum((0.5 * (F[1:] + F[:-1]) * np.diff(z, axis=0)).sum(1)),
+         "E_infra": 0.5 * quad(infra.mass, v, v) + 0.5 * quad(infra.stiffness, u, u),
+         "D_infra": cum(dt / 4 * quad(infra.damping, v[1:] + v[:-1], v[1:] + v[:-1]))}
+
+    def Nu(a, b):                          # rail under the wheels at step a, displacements at b
+        return (W.N[a] * u[b[:, None, None], W.dofs[a]]).sum(-1)
+
+    n0, n1 = np.arange(nt - 1), np.arange(1, nt)
+    e["W_rail"] = cum((-0.5 * (F[:-1] * (Nu(n0, n1) - Nu(n0, n0)) + F[1:] * (Nu(n1, n1) - Nu(n1, n0)))).sum(1))
+    CH = zhai_chen_coefficient(0.46)
+    c = local_compliance(infra, W)
+    delta = Nu(np.arange(nt), np.arange(nt)) + W.r_m - z - c * F
+    e["V_contact"] = (0.4 * CH * np.maximum(delta, 0.0) ** 2.5 + 0.5 * c * F**2).sum(1)
+    e["W_rolling"] = cum((0.5 * (F[1:] + F[:-1]) * np.diff(W.r_m, axis=0)
+                          + 0.5 * F[:-1] * (Nu(n1, n1) - Nu(n0, n1)) + 0.5 * F[1:] * (Nu(n1, n0) - Nu(n0, n0))
+                          - 0.5 * F[1:] * F[:-1] * np.diff(c, axis=0)).sum(1))
+    for k in ("E_vehicle", "E_infra", "V_contact"):
+        e[k] = e[k] - e[k][0]
+    e["F"], e["delta"] = F, delta
+    return e
+
+
+def test_energy_balance_over_a_separation_event(tmp_path):
+    """A quarter car with an undamped suspension (body 9.3 t, wheel 1.8 t) at 160 km/h over a
+    6 mm dip leaves the rail and lands again on the damped track.
+
+    Discrete identities (average-acceleration Newmark, exact up to round-off; tolerance 1e-8 of the
+    energy the contact exchanges, measured ~1e-11): the vehicle's energy changes by the work of the
+    contact forces on the wheel, the infrastructure's by the work of the same forces at the moving
+    contact point minus its damping; during flight both are constant. Physical balance (converges
+    as Δt²: the trapezoid work of F over δ against the Hertz potential): vehicle + infrastructure +
+    contact energy + dissipation = work fed in by rolling at constant speed; measured residual
+    10.8 J and 3.2 J of 2198 J at f_max = 2000 and 4000 Hz (26 J at 1000 Hz).
+    """
+    path = _dip_profile(tmp_path / "dip.csv", 0.006, 15.0)
+    residual = {}
+    for f_max in (2000, 4000):
+        sc = Scenario.from_dict({
+            "train": {"sprung_mass": {"body_mass_kg": 9300, "stiffness_N_m": 1.2e6, "wheel_mass_kg": 1800},
+                      "speed_km_h": 160},
+            "bridge": {"length_m": 6}, "geometry": {"approach_length_m": 20, "after_length_m": 3},
+            "irregularity": {"file": path}, "solver": {"contact": "hertz", "max_frequency_hz": f_max}})
+        model = build(sc)
+        from ttbsense.solver.coupled import simulate as integrate_crossing
+
+        raw = integrate_crossing(model.infrastructure, model.train, model.profile, sc.solver,
+                                 np.arange(model.infrastructure.n_dofs))
+        e = _energy_terms(model, raw)
+        scale = np.abs(e["W_wheels"]).max()
+        assert scale > 500.0                                        # ~670 J through the contact
+        np.testing.assert_allclose(e["E_vehicle"] + e["D_vehicle"], e["W_wheels"], rtol=0, atol=1e-8 * scale)
+        np.testing.assert_allclose(e["E_infra"] + e["D_infra"], e["W_rail"], rtol=0, atol=1e-8 * scale)
+        assert e["D_vehicle"][-1] == 0.0 and e["D_infra"][-1] > 1e3
+        flying = np.concatenate([[0], (e["F"][:, 0] <= 0.0).astype(int), [0]])
+        edges = np.flatnonzero(np.diff(flying))
+        flights = [(a, b) for a, b in zip(edges[::2], edges[1::2]) if b - a > 10]
+        assert flights and all(b < len(raw.t_s) - 1 for _, b in flights)   # separates, lands again
+        assert sum(b - a for a, b in flights) * raw.dt_s > 0.01
+        for a, b in flights:
+            assert np.ptp(e["E_vehicle"][a:b]) <= 1e-8 * scale
+            assert np.ptp((e["E_infra"] + e["D_infra"])[a:b]) <= 1e-8 * scale
+            assert np.all(e["delta"][a:b, 0] <= 0.0)
+        total = e["E_vehicle"] + e["D_vehicle"] + e["E_infra"] + e["D_infra"] + e["V_contact"] - e["W_rolling"]
+        residual[f_max] = np.abs(total).max() / np.abs(e["W_rolling"]).max()
+    assert residual[4000] < 0.005 and residual[2000] / residual[4000] > 2.5, residual

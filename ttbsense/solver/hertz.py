@@ -57,6 +57,28 @@ def wheel_vehicle_matrices(train):
 
 
 @numba.njit(cache=True)
+def point_compliance(z_rows, row_of, col_of, N):
+    """G(t) = NᵀA₀⁻¹N (nt, nw, nw): rail deflection at wheel i per unit load at wheel j.
+
+    Formed directly: as S − I from the Schur matrices it would lose the ~9 digits by which
+    1 exceeds these ~1e-9 m/N entries, and the contact forces would carry 1e-7 relative errors.
+    """
+    nt, nw, _ = N.shape
+    G = np.zeros((nt, nw, nw))
+    for n in range(nt):
+        for i in range(nw):
+            for j in range(nw):
+                acc = 0.0
+                for a in range(4):
+                    za = 0.0
+                    for b in range(4):
+                        za += z_rows[row_of[n, i, a], col_of[n, j, b]] * N[n, j, b]
+                    acc += N[n, i, a] * za
+                G[n, i, j] = acc
+    return G
+
+
+@numba.njit(cache=True)
 def _contact_forces(delta0, Cmat, CH, F):
     """Newton on F = C_H⟨δ₀ − C·F⟩₊^{3/2}, from the current F; returns the iterations."""
     nw = F.shape[0]
@@ -209,7 +231,6 @@ def simulate_hertz(infra, train, profile, settings, record_dofs):
 
     from .banded import factorize, narrow_ordering
     from .coupled import RawResponse, infrastructure_operators, wheel_kinematics
-    from .kernels import schur_matrices
     from .newmark import newmark_constants, scheme, time_grid
 
     clock = time.perf_counter
@@ -237,9 +258,7 @@ def simulate_hertz(infra, train, profile, settings, record_dofs):
     t_factor = clock()
 
     zc = ops.compliance()
-    S = schur_matrices(zc, ops.run_local[wheels.dofs], dofs_p, wheels.N, wheels.N, wheels.N,
-                       np.zeros(nw), np.zeros((nw, nw)))
-    G_nn = S - np.eye(nw)[None]                                # NᵀA₀⁻¹N at every step
+    G_nn = point_compliance(zc, ops.run_local[wheels.dofs], dofs_p, wheels.N)
     use_z, z_rows, z_index = ops.correction(zc, nw)
     del zc
     Av_inv = np.linalg.inv(K + nm[0] * M + nm[1] * C)
