@@ -290,3 +290,87 @@ def test_energy_balance_over_a_separation_event(tmp_path):
         total = e["E_vehicle"] + e["D_vehicle"] + e["E_infra"] + e["D_infra"] + e["V_contact"] - e["W_rolling"]
         residual[f_max] = np.abs(total).max() / np.abs(e["W_rolling"]).max()
     assert residual[4000] < 0.005 and residual[2000] / residual[4000] > 2.5, residual
+
+
+def _resonance_case(tmp_path, CH):
+    """Manchester vehicle at 120 km/h on 80 m of plain track whose profile is a multisine with a
+    flat r̈ spectrum from 5 to 200 Hz (0.5 mm rms): the axle-box spectrum then shows |z/r| itself."""
+    v = 120 / 3.6
+    path = tmp_path / "multisine.csv"
+    if not path.exists():
+        f = np.arange(5.0, 200.0, 0.25)
+        phase = np.random.default_rng(3).uniform(0, 2 * np.pi, len(f))
+        x = np.arange(0, 200, 0.002)
+        r = np.zeros_like(x)
+        for fk, pk in zip(f, phase):
+            r += (10.0 / fk) ** 2 * np.cos(2 * np.pi * fk * x / v + pk)
+        np.savetxt(path, np.column_stack([x, 0.5e-3 * r / r.std()]), delimiter=",", header="x_m,r_m",
+                   comments="")
+    return Scenario.from_dict({
+        "train": {"preset": "Manchester_x1", "speed_km_h": 120}, "bridge": {"length_m": 12},
+        "geometry": {"approach_length_m": 80, "after_length_m": 3}, "irregularity": {"file": str(path)},
+        "solver": {"contact": "hertz", "hertz_coefficient_N_m1_5": CH}})
+
+
+def _axle_box_peak_hz(result, band=(12.0, 120.0)):
+    veh, lay = result.vehicles[0], result.infrastructure.layout
+    t, a = result.t_s, veh.wheel_accel_m_s2[:, 0]
+    on = (t > 0.3) & (veh.wheel_x_m[:, 0] < lay.bridge_start_m - 2.0)     # plain track
+    x = a[on] - a[on].mean()
+    S = np.convolve(np.abs(np.fft.rfft(x * np.hanning(len(x)))) ** 2, np.ones(7) / 7, "same")
+    f = np.fft.rfftfreq(len(x), t[1] - t[0])
+    k = np.flatnonzero((f > band[0]) & (f < band[1]))[np.argmax(S[(f > band[0]) & (f < band[1])])]
+    return f[k] + 0.5 * (f[1] - f[0]) * (S[k - 1] - S[k + 1]) / (S[k - 1] - 2 * S[k] + S[k + 1])
+
+
+def _predicted_resonance_hz(model, CH):
+    """(static estimate, dynamic prediction) of the wheel-on-track resonance [Hz].
+
+    Static: k_eff = (1/k_track + 1/k_H)⁻¹ with the track's point stiffness at the wheel from a
+    static solve of the FE model and k_H = (3/2)C_H^(2/3)P^(1/3); f = √((k_eff + k_p)/m_w)/2π.
+    Dynamic: the track's receptance α(ω) at the wheel by harmonic solves (K − ω²M + iωC)x = N,
+    contact k_c = (1/k_H + α)⁻¹; the peak of |z/r| = |k_c/(k_c + k_p + iωc_p − m_wω²)|
+    (the bogie held still by its inertia); α carries the rail, sleeper and ballast masses."""
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    infra, veh = model.infrastructure, model.train.vehicles[0]
+    lay = infra.layout
+    x0 = 0.5 * (lay.train_start_m + lay.bridge_start_m)
+    d, N = infra.running.probe(np.array([[x0]]), 0)
+    d, N = d[0, 0], N[0, 0]
+    b = np.zeros(infra.n_dofs)
+    b[d] = N
+    fix = sp.diags(infra.fixed.astype(float))
+    k_track = 1.0 / (N @ spla.spsolve((infra.stiffness + fix).tocsc(), b)[d])
+    P = static_wheel_loads_N(veh)[0]
+    k_H = 1.5 * CH ** (2 / 3) * P ** (1 / 3)
+    mw, kp, cp = veh.wheelset_mass_kg[0], veh.primary_stiffness_N_m[0], veh.primary_damping_Ns_m[0]
+    f_static = np.sqrt((1 / (1 / k_track + 1 / k_H) + kp) / mw) / (2 * np.pi)
+    f = np.arange(10.0, 50.0, 0.1)
+    w = 2 * np.pi * f
+    alpha = np.array([N @ spla.spsolve((infra.stiffness - wk**2 * infra.mass + 1j * wk * infra.damping
+                                        + fix).tocsc(), b.astype(complex))[d] for wk in w])
+    kc = 1 / (1 / k_H + alpha)
+    return f_static, f[np.argmax(np.abs(kc / (kc + kp + 1j * w * cp - mw * w**2)))]
+
+
+def test_linearised_contact_resonance_appears_in_the_axle_box_spectrum(tmp_path):
+    """The wheel on the track stiffness in series with the linearised Hertz spring: predicted
+    30.9 Hz (Zhai/Chen C_H; track 9.65e7 N/m, k_H 1.40e9 N/m), measured 30.6 Hz; with C_H × 0.01
+    (k_H 6.5e7 N/m) predicted 23.3 Hz, measured 22.6 Hz. The static estimate √((k_eff + k_p)/m_w)
+    (36.0 Hz, 24.0 Hz) lies above: the rail, sleepers and ballast near the wheel move with it
+    (~600 kg with the stiff contact, less when the soft contact isolates them). C_H × 0.25 moves
+    the peak by only 1 % (k_H ≫ k_track), too little to test; × 0.01 moves it by 26 %."""
+    peaks, predictions = [], []
+    for CH in (zhai_chen_coefficient(0.46), 0.01 * zhai_chen_coefficient(0.46)):
+        sc = _resonance_case(tmp_path, CH)
+        r = simulate(sc, observe_sensors=False)
+        assert r.separation_events() == []
+        f_static, f_dynamic = _predicted_resonance_hz(build(sc), CH)
+        peaks.append(_axle_box_peak_hz(r))
+        predictions.append(f_dynamic)
+        assert abs(peaks[-1] / f_dynamic - 1) < 0.05, (peaks[-1], f_dynamic)
+        assert 0.8 * f_static < peaks[-1] < 1.02 * f_static, (peaks[-1], f_static)
+    assert peaks[1] < 0.8 * peaks[0]                          # the softer contact lowers it ...
+    assert abs((peaks[1] / peaks[0]) / (predictions[1] / predictions[0]) - 1) < 0.05   # ... as predicted
