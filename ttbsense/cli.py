@@ -1,10 +1,11 @@
-"""Command line: run, plot, generate, inspect, view and catalog."""
+"""Command line: run, plot, generate, inspect, view, catalog and schema."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import logging
+import math
 import os
 import sys
 from pathlib import Path
@@ -100,14 +101,72 @@ def _view(args) -> int:
     return subprocess.call([exe, str(args.recording)])
 
 
-def _catalog(args) -> int:
-    from . import catalog
+CATALOG_KINDS = ("vehicles", "trains", "tracks", "bridges", "psds", "sensors")
 
-    kinds = [args.kind] if args.kind else ["vehicles", "trains", "tracks", "bridges", "psds"]
-    for kind in kinds:
+
+def catalog_entries(kind: str) -> list[tuple[str, str, str]]:
+    """(name, key values, source) of every entry of one catalog kind (``ttbsense catalog``)."""
+    from . import catalog
+    from .errors import unknown_name
+
+    if kind == "vehicles":
+        return [(n, f"{v.total_mass_kg:.6g} kg, L = {v.bogie_spacing_m:g} m, bogie wheelbase "
+                    f"{v.bogie_wheelbase_m:g} m, {v.length_m:g} m long", v.source)
+                for n, v in catalog.VEHICLES.items()]
+    if kind == "trains":
+        from .catalog.trains import TRAIN_SOURCES
+
+        return [(n, f"{len(vs)} vehicle{'s' if len(vs) > 1 else ''}: {', '.join(vs)}",
+                 TRAIN_SOURCES.get(n, ""))
+                for n, vs in catalog.TRAINS.items()]
+    if kind == "tracks":
+        return [(n, f"sleepers every {t.sleeper_spacing_m:g} m, rail EI {t.rail_EI_Nm2:.4g} N·m², "
+                    + ("ballast on the bridge" if t.ballast_on_bridge else "pads on the bridge deck"),
+                 t.source) for n, t in catalog.TRACKS.items()]
+    if kind == "bridges":
+        return [(n, f"{b.length_m:g} m, EI {b.EI_Nm2:.4g} N·m², {b.mass_kg_m:g} kg/m, "
+                    f"ξ = {b.damping_ratio:g}, {len(b.supports)} supports", b.source)
+                for n, b in catalog.BRIDGES.items()]
+    if kind == "psds":
+        return [(n, f"wavelengths {p.min_wavelength_m:g}–{p.max_wavelength_m:g} m, band r.m.s. "
+                    f"{p.rms_m() * 1e3:.3g} mm; {p.formula}", p.source) for n, p in catalog.PSDS.items()]
+    if kind == "sensors":
+        from .sensors import PRESETS
+
+        return [(n, f"{s.kind}, {s.rate_hz:g} Hz" + (f", ±{s.range:g} {s.unit}" if math.isfinite(s.range)
+                                                       else "") + (f", {s.bits} bits" if s.bits else ""),
+                 s.source) for n, s in PRESETS.items()]
+    raise unknown_name("catalog kind", str(kind), CATALOG_KINDS)
+
+
+def _catalog(args) -> int:
+    kinds = [args.kind] if args.kind else list(CATALOG_KINDS)
+    entries = {kind: catalog_entries(kind) for kind in kinds}      # a bad kind fails first
+    for kind, rows in entries.items():
         print(f"{kind}:")
-        for name in catalog.names(kind):
-            print(f"  {name}")
+        for name, what, source in rows:
+            print(f"  {name}: {what}")
+            if args.sources or args.kind:
+                print(f"      source: {source}")
+        if kind == "sensors":
+            from .sensors import KINDS, LAYOUTS
+
+            print("  layouts ([sensors] layouts = [...]):")
+            for n, f in LAYOUTS.items():
+                print(f"    {n}: {' '.join((f.__doc__ or '').split()).rstrip('.')}")
+            print("  kinds: " + ", ".join(f"{k} [{u}]" for k, (u, _, _) in KINDS.items()))
+    return 0
+
+
+def _schema(args) -> int:
+    from . import schema
+
+    if args.markdown:
+        if args.section:
+            raise ScenarioError("schema: --markdown prints the whole reference; leave out the section")
+        sys.stdout.write(schema.markdown())
+    else:
+        sys.stdout.write(schema.text(args.section))
     return 0
 
 
@@ -163,9 +222,17 @@ def main(argv: list[str] | None = None) -> int:
     plot.add_argument("--time-s", type=float, default=None,
                       help="instant of model_deformation (default: the bridge's largest deflection)")
     plot.set_defaults(func=_plot)
-    cat = sub.add_parser("catalog", help="list catalog names")
-    cat.add_argument("kind", nargs="?", help="vehicles, trains, tracks, bridges or psds")
+    cat = sub.add_parser("catalog", help="list catalog entries and their sources")
+    cat.add_argument("kind", nargs="?", help=", ".join(CATALOG_KINDS) + " (default: all, without "
+                                             "sources unless --sources)")
+    cat.add_argument("--sources", action="store_true", help="print every entry's source")
     cat.set_defaults(func=_catalog)
+    sch = sub.add_parser("schema", help="print the scenario reference: every key, its type, unit, "
+                                        "default, allowed values and source")
+    sch.add_argument("section", nargs="?", help="only this section (train, track, bridge, …)")
+    sch.add_argument("--markdown", action="store_true",
+                     help="Markdown, as shipped in ttbsense/docs/scenario_reference.md")
+    sch.set_defaults(func=_schema)
     args = parser.parse_args(argv)
     logging.basicConfig(level=args.log_level.upper(), format="%(levelname)s %(name)s: %(message)s")
     try:

@@ -177,8 +177,33 @@ def _table(data: dict, key: str, allowed: set[str]) -> dict:
     return dict(t)
 
 
-def _fields(cls) -> set[str]:
-    return {f.name for f in dataclasses.fields(cls) if f.init and f.name != "name"}
+def _fields(cls) -> frozenset[str]:
+    return frozenset(f.name for f in dataclasses.fields(cls) if f.init and f.name != "name")
+
+
+#: The keys each scenario table accepts (dotted table path -> keys): the parser checks against
+#: these and ``ttbsense.schema`` documents exactly these. Tables that mirror a dataclass take its
+#: fields. Tables in lists have their keys where they are parsed: ``track.hanging_sleepers``
+#: (ttbsense.track_defects), ``track.defects`` (ttbsense.defects), ``bridge.damage``
+#: (ttbsense.damage) and ``sensors.sensor`` (ttbsense.sensors.spec.FIELDS).
+TABLE_KEYS: dict[str, frozenset[str]] = {
+    "scenario": frozenset(_SECTIONS),
+    "train": frozenset({"preset", "vehicles", "sprung_mass", "speed_km_h", "speed_m_s", "overrides",
+                        "payload_kg"}),
+    "train.sprung_mass": _fields(SprungMassSpec),
+    "train.overrides": _fields(VehicleSpec),      # with a sprung mass: its own fields
+    "track": frozenset({"preset", "overrides", "hanging_sleepers", "defects"}),
+    "track.overrides": _fields(TrackSpec),
+    "bridge": frozenset({"preset", "length_m", "supports", "overrides", "damage"}),
+    "bridge.supports": frozenset({"x_m", "vertical", "rotational"}),
+    "bridge.overrides": _fields(BridgeSpec) - {"supports", "length_m"},
+    "irregularity": _fields(Irregularity),
+    "geometry": _fields(Geometry),
+    "solver": _fields(SolverSettings),
+    "output": frozenset({"sections_m", "sleepers_from_bridge"}),
+    "environment": _fields(Environment),
+    "sensors": frozenset({"layouts", "sensor", "seed"}),
+}
 
 
 def _override(spec, overrides: dict, label: str):
@@ -213,7 +238,7 @@ def _supports(value, length_m: float) -> tuple[Support, ...]:
     for i, s in enumerate(value):
         field = f"bridge.supports[{i}]"
         require(isinstance(s, dict), field, s, "a table with x_m, vertical, rotational")
-        check_keys(field, s, {"x_m", "vertical", "rotational"})
+        check_keys(field, s, TABLE_KEYS["bridge.supports"])
         require("x_m" in s, f"{field}.x_m", None, "a position along the bridge (m)")
         out.append(Support(float(s["x_m"]), _stiffness(s.get("vertical", "rigid"), f"{field}.vertical"),
                            _stiffness(s.get("rotational", "free"), f"{field}.rotational")))
@@ -221,9 +246,8 @@ def _supports(value, length_m: float) -> tuple[Support, ...]:
 
 
 def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
-    check_keys("scenario", data, _SECTIONS)
-    train = _table(data, "train", {"preset", "vehicles", "sprung_mass", "speed_km_h", "speed_m_s",
-                                   "overrides", "payload_kg"})
+    check_keys("scenario", data, TABLE_KEYS["scenario"])
+    train = _table(data, "train", TABLE_KEYS["train"])
     given = [k for k in ("preset", "vehicles", "sprung_mass") if k in train]
     if len(given) != 1:
         raise ScenarioError("train: give exactly one of 'preset' (a convoy name), 'vehicles' "
@@ -233,7 +257,7 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
     elif "sprung_mass" in train:
         sm = train["sprung_mass"]
         require(isinstance(sm, dict), "train.sprung_mass", sm, "a table")
-        check_keys("train.sprung_mass", sm, _fields(SprungMassSpec))
+        check_keys("train.sprung_mass", sm, TABLE_KEYS["train.sprung_mass"])
         vehicles = (SprungMassSpec(name="sprung_mass", **sm),)
     else:
         require(isinstance(train["vehicles"], list) and train["vehicles"], "train.vehicles",
@@ -251,7 +275,7 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
     speed = train["speed_m_s"] if "speed_m_s" in train else train["speed_km_h"] / 3.6
     require(isinstance(speed, (int, float)) and speed > 0, "train.speed", speed, "> 0")
 
-    tr = _table(data, "track", {"preset", "overrides", "hanging_sleepers", "defects"})
+    tr = _table(data, "track", TABLE_KEYS["track"])
     preset = tr.get("preset", "Zhai2004")
     track = None if preset == TRACKLESS else _override(get_track(preset), tr.get("overrides", {}), "track")
     hs = tr.get("hanging_sleepers", [])
@@ -259,10 +283,10 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
     hanging = tuple(hanging_from_dict(h, f"track.hanging_sleepers[{i}]") for i, h in enumerate(hs))
     defects = tuple(defect_from_dict(d, f"track.defects[{i}]") for i, d in enumerate(tr.get("defects", [])))
 
-    br = _table(data, "bridge", {"preset", "length_m", "supports", "overrides", "damage"})
+    br = _table(data, "bridge", TABLE_KEYS["bridge"])
     bridge = get_bridge(br.get("preset", "Xia2003_50m"))
     changes = dict(br.get("overrides", {}))
-    check_keys("bridge.overrides", changes, _fields(BridgeSpec) - {"supports", "length_m"})
+    check_keys("bridge.overrides", changes, TABLE_KEYS["bridge.overrides"])
     length = float(br.get("length_m", bridge.length_m))
     supports = _supports(br["supports"], length) if "supports" in br else (
         tuple(Support(s.x_m * length / bridge.length_m, s.vertical_stiffness_N_m,
@@ -272,17 +296,17 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
     require(isinstance(damage_list, list), "bridge.damage", damage_list, "a list of damage tables")
     damage = tuple(damage_from_dict(d, f"bridge.damage[{i}]") for i, d in enumerate(damage_list))
 
-    env = Environment(**_table(data, "environment", _fields(Environment)))
+    env = Environment(**_table(data, "environment", TABLE_KEYS["environment"]))
     if env.youngs_modulus_factor != 1.0:
         bridge = bridge.with_(youngs_modulus_Pa=bridge.youngs_modulus_Pa * env.youngs_modulus_factor)
-    irr = _table(data, "irregularity", _fields(Irregularity))
+    irr = _table(data, "irregularity", TABLE_KEYS["irregularity"])
     if irr.get("file") and base_dir is not None and not Path(irr["file"]).is_absolute():
         irr["file"] = str((base_dir / irr["file"]).resolve())
-    geometry = Geometry(**_table(data, "geometry", _fields(Geometry)))
-    sol = _table(data, "solver", _fields(SolverSettings))
+    geometry = Geometry(**_table(data, "geometry", TABLE_KEYS["geometry"]))
+    sol = _table(data, "solver", TABLE_KEYS["solver"])
     if "newmark" in sol and sol["newmark"] not in SCHEMES:
         raise unknown_name("solver.newmark", sol["newmark"], SCHEMES)
-    out = _table(data, "output", {"sections_m", "sleepers_from_bridge"})
+    out = _table(data, "output", TABLE_KEYS["output"])
     scenario = Scenario(
         vehicles=vehicles, speed_m_s=float(speed), bridge=bridge, track=track,
         irregularity=Irregularity(**irr), geometry=geometry, solver=SolverSettings(**sol),
@@ -291,7 +315,7 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
         hanging_sleepers=hanging, defects=defects, environment=env, payload_kg=tuple(float(p) for p in payload),
         name=str(data.get("name", "scenario")), train_name=train.get("preset"), track_name=preset,
     )
-    scenario = _with_sensors(scenario, _table(data, "sensors", {"layouts", "sensor", "seed"}))
+    scenario = _with_sensors(scenario, _table(data, "sensors", TABLE_KEYS["sensors"]))
     source = dict(data)
     if irr.get("file"):
         source["irregularity"] = {**data.get("irregularity", {}), "file": irr["file"]}

@@ -24,6 +24,20 @@ TRAINS: dict[str, tuple[str, ...]] = {
     "Shinkansen_S300": ("Shinkansen_S300",),
 }
 
+#: Where each preset convoy comes from (the vehicles' own sources are in VEHICLES).
+TRAIN_SOURCES: dict[str, str] = {
+    "Manchester_x1": "TTB-2D A01_Train default: one Manchester benchmark vehicle (Iwnicki 1998)",
+    "ICE3_8car": "TTB-2D A01_Train preset: AVE S103 / ICE3 Velaro E, 8 cars C1, C2367 x2, C45 x2, "
+                 "C2367 x2, C8 (Goicolea 2014)",
+    "Eurostar_11": "TTB-2D A01_Train preset: Eurostar, locomotive, EC1, EC2_EC8 x7, EC9, locomotive; "
+                   "articulated cars as coinciding axles (Domenech 2014)",
+    "ChineseStar_4": "TTB-2D A01_Train preset: Chinese Star power car and 3 double-deck coaches "
+                     "(Zhai, Wang & Cai 2009)",
+    "Pioneer_M": "TTB-2D A01_Train preset: one Pioneer M vehicle (Antolin et al. 2013)",
+    "Pioneer_R": "TTB-2D A01_Train preset: one Pioneer R vehicle (Antolin et al. 2013)",
+    "Shinkansen_S300": "TTB-2D A01_Train preset: one Shinkansen 300 vehicle (Wu & Yang 2003)",
+}
+
 
 def get_train(name: str) -> tuple[VehicleSpec, ...]:
     """Vehicle specs of a preset convoy, leading vehicle first."""
@@ -54,4 +68,4 @@ def train_length_m(vehicles: Iterable[VehicleSpec | str]) -> float:
     return float(max(o.max() for o in axle_layout(vehicles)[1]))
 
 
-__all__ = ["TRAINS", "get_train", "axle_layout", "train_length_m"]
+__all__ = ["TRAINS", "TRAIN_SOURCES", "get_train", "axle_layout", "train_length_m"]
