@@ -374,3 +374,75 @@ def test_linearised_contact_resonance_appears_in_the_axle_box_spectrum(tmp_path)
         assert 0.8 * f_static < peaks[-1] < 1.02 * f_static, (peaks[-1], f_static)
     assert peaks[1] < 0.8 * peaks[0]                          # the softer contact lowers it ...
     assert abs((peaks[1] / peaks[0]) / (predictions[1] / predictions[0]) - 1) < 0.05   # ... as predicted
+
+
+def _hanging_case(contact, gap=None, CH=None, **extra):
+    hs = [] if gap is None else [{"from_bridge": -3, "count": 3, "gap_m": gap}]
+    return Scenario.from_dict({"train": {"preset": "Manchester_x1", "speed_km_h": 120},
+                               "track": {"preset": "Zhai2004", "hanging_sleepers": hs},
+                               "bridge": {"length_m": 24.0}, "output": {"sections_m": [12.0]},
+                               "solver": {"contact": contact, "hertz_coefficient_N_m1_5": CH}, **extra})
+
+
+@lru_cache(maxsize=None)
+def run_hanging(contact="hertz", gap=None, CH=None):
+    return simulate(_hanging_case(contact, gap, CH))
+
+
+def _bridge_figures(r):
+    return np.array([r.bridge.disp_m.min(), r.bridge.bending_moment_Nm.max(), r.sections[0].disp_m.min()])
+
+
+def test_hertz_with_zero_gap_hanging_sleepers_matches_the_healthy_track():
+    """Gap 0: the same track except that the three supports cannot pull (measured 4e-4)."""
+    healthy, zero = run_hanging(), run_hanging(gap=0.0)
+    np.testing.assert_allclose(_bridge_figures(zero), _bridge_figures(healthy), rtol=1e-3)
+    np.testing.assert_allclose(zero.vehicles[0].contact_force_N, healthy.vehicles[0].contact_force_N,
+                               rtol=0, atol=0.01 * 1.09e5)
+    hanging = [s for s in zero.sleepers if s.hanging]
+    assert len(hanging) == 3
+    for s in hanging:
+        assert s.force_N.min() >= -1e-6 and s.in_contact.any() and not s.in_contact.all()
+    assert 1 <= zero.active_set_passes_max <= 20            # Newton iterations over the passes
+
+
+def test_hertz_with_a_large_gap_equals_the_removed_support_model():
+    never, removed = run_hanging(gap=1.0), run_hanging(gap="inf")
+    assert not any(s.in_contact.any() for s in never.sleepers if s.hanging)
+    np.testing.assert_allclose(_bridge_figures(never), _bridge_figures(removed), rtol=1e-8)
+    np.testing.assert_allclose(never.vehicles[0].contact_force_N, removed.vehicles[0].contact_force_N,
+                               rtol=0, atol=1e-8 * 1.1e5)
+
+
+@pytest.mark.parametrize("gap", [0.0, 0.001, 0.002])
+def test_stiff_hertz_contact_with_hanging_sleepers_matches_bonded(gap):
+    """C_H = 1e13 N/m^1.5 (k_H ≈ 3e10 N/m, 300 × the track): bridge figures within 1e-3 of the
+    bonded solver (measured ≤ 1e-4), the support forces of the hanging sleepers and their
+    neighbours within 1 % (measured ≤ 0.2 %: the Hertzian model alone carries the rail's
+    in-element compliance under the wheel); the supports open and close at the same steps except
+    where they only graze (|force| < 1e-3 of the peak in both; measured < 10 N of 30 kN)."""
+    hertz, bonded = run_hanging("hertz", gap, 1e13), run_hanging("bonded", gap)
+    np.testing.assert_allclose(_bridge_figures(hertz), _bridge_figures(bonded), rtol=1e-3)
+    for h, b in zip(hertz.sleepers, bonded.sleepers):
+        assert h.from_bridge == b.from_bridge
+        assert abs(h.force_N.max() / b.force_N.max() - 1) < 0.01
+        differ = h.in_contact != b.in_contact
+        assert np.all(np.abs(h.force_N[differ]) < 1e-3 * h.force_N.max())
+        assert np.all(np.abs(b.force_N[differ]) < 1e-3 * b.force_N.max())
+    assert hertz.separation_events() == []
+
+
+def test_hertz_static_state_closes_a_hanging_sleeper_under_the_wheel():
+    """A hanging sleeper under the leading wheel at t = 0 starts closed and carries what the
+    bonded static state gives it; the wheels start at their static loads."""
+    def start(contact):
+        r = simulate(Scenario.from_dict({
+            "train": {"preset": "Manchester_x1", "speed_km_h": 120}, "bridge": {"length_m": 24.0},
+            "track": {"preset": "Zhai2004", "hanging_sleepers": [{"x_from_bridge_m": [-24.0], "gap_m": 0.0002}]},
+            "irregularity": {"psd": "smooth"}, "solver": {"contact": contact}}))
+        return r, [s for s in r.sleepers if s.hanging][0]
+
+    (r, s), (_, sb) = start("hertz"), start("bonded")
+    assert s.in_contact[0] and s.force_N[0] > 1e3
+    assert s.force_N[0] == pytest.approx(sb.force_N[0], rel=1e-9)
+    np.testing.assert_allclose(r.vehicles[0].contact_force_N[0], r.vehicles[0].static_wheel_load_N, rtol=1e-12)

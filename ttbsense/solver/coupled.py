@@ -304,11 +304,6 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
              record_dofs: np.ndarray) -> RawResponse:
     """Integrate one crossing; record the given infrastructure DOFs (natural numbering)."""
     if settings.contact == "hertz":
-        if len(infra.hanging_sleepers):
-            from ..errors import ScenarioError
-
-            raise ScenarioError("solver.contact: 'hertz' does not support hanging sleepers yet; "
-                                "allowed: 'bonded'")
         from .hertz import simulate_hertz
 
         return simulate_hertz(infra, train, profile, settings, record_dofs)

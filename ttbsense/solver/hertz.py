@@ -5,21 +5,27 @@ wheel meet through a nonlinear spring with compression δ = N·u + r − z (rail
 irregularity above the wheel's bottom). Per Newmark step the infrastructure is still solved once
 with its constant factor; u and the wheel DOFs are affine in the contact forces F, so
 δ = δ₀ − C·F with C = NᵀA₀⁻¹N + (A_v⁻¹)_wheels, and F = C_H⟨δ₀ − C·F⟩₊^{3/2} is solved by
-Newton on the nw contact forces. Separation (δ ≤ 0) gives F = 0 exactly.
+Newton on the nw contact forces. Separation (δ ≤ 0) gives F = 0 exactly. Hanging sleepers
+(unilateral supports with a gap) are an active set around that Newton: for a given set the
+support forces are affine in F and drop out into δ₀ and C (`_contact_with_supports`).
 """
 
 from __future__ import annotations
 
+import logging
 import math
 
 import numba
 import numpy as np
 import scipy.linalg
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
 from ..vehicle import GRAVITY_M_S2, static_wheel_loads_N
-from .banded import band_solve
-from .kernels import _advance, _dot4, _matvec, _predict
+from .banded import band_solve, band_solve_multi
+from .kernels import ACTIVE_SET_MAX_ITERATIONS, _advance, _dot4, _matvec, _predict, _record_supports
+
+log = logging.getLogger(__name__)
 
 NEWTON_MAX_ITERATIONS = 40
 
@@ -105,14 +111,75 @@ def _contact_forces(delta0, Cmat, CH, F):
 
 
 @numba.njit(cache=True)
+def _contact_with_supports(step, y, Bh, dofs, N0, a1, delta0, Cmat, CH, F, h_dofs, h_k, h_c, h_gap,
+                           zh, Ghh, closed, t, beta):
+    """Contact forces F and hanging-support forces of one step: an active set on the supports
+    around the Newton on F.
+
+    For a fixed set the support unknowns t = κ_h·hᵀu (κ_h = k + γc/(βΔt) where closed, else 0)
+    are linear in F: t = t₀ − X·F with (I + κ_h G_hh)·[t₀, X] = κ_h·[hᵀŷ + G_hh β, G_hnᵀ]
+    (β = c·hᵀB̂ − k·g where closed: the load of a closed support, G_hn = hᵀA₀⁻¹N). Eliminating t
+    leaves the same contact problem with δ₀' = δ₀ + G_nh(β − t₀) and C' = C − G_nh·X. Then the
+    set follows the support force k·p + c·ṗ (p = −(hᵀu + g)) until it no longer changes, as in
+    the bonded kernel. Returns (Newton iterations summed over passes, passes).
+    """
+    nw = F.shape[0]
+    nh = h_dofs.shape[0]
+    eh = np.zeros(nh)
+    hB = np.zeros(nh)
+    Gnh = np.zeros((nw, nh))
+    for k in range(nh):
+        eh[k] = y[h_dofs[k, 0]] - y[h_dofs[k, 1]]
+        hB[k] = Bh[h_dofs[k, 0]] - Bh[h_dofs[k, 1]]
+        for i in range(nw):
+            Gnh[i, k] = _dot4(N0[step, i], zh[k], dofs[step, i])
+    kappa = np.zeros(nh)
+    rhs = np.zeros((nh, nw + 1))
+    iterations = 0
+    passes = 0
+    for passes in range(1, ACTIVE_SET_MAX_ITERATIONS + 2):
+        for k in range(nh):
+            beta[k] = h_c[k] * hB[k] - h_k[k] * h_gap[k] if closed[k] else 0.0
+            kappa[k] = h_k[k] + a1 * h_c[k] if closed[k] else 0.0
+        ehp = eh + Ghh @ beta
+        A = np.eye(nh) + kappa[:, None] * Ghh
+        for k in range(nh):
+            rhs[k, 0] = kappa[k] * ehp[k]
+            for i in range(nw):
+                rhs[k, i + 1] = kappa[k] * Gnh[i, k]
+        sol = np.linalg.solve(A, rhs)
+        t0 = np.ascontiguousarray(sol[:, 0])
+        X = np.ascontiguousarray(sol[:, 1:])
+        d0 = delta0 + Gnh @ (beta - t0)
+        C2 = Cmat - Gnh @ X
+        iterations += _contact_forces(d0, C2, CH, F)
+        t[:] = t0 - X @ F
+        hTu = ehp - Ghh @ t - Gnh.T @ F
+        changed = False
+        for k in range(nh):
+            force = -(h_k[k] + a1 * h_c[k]) * hTu[k] - h_k[k] * h_gap[k] + h_c[k] * hB[k]
+            now = force > 0.0
+            if now != closed[k]:
+                changed = True
+                closed[k] = now
+        if not changed:
+            return iterations, passes
+    return iterations, passes
+
+
+@numba.njit(cache=True)
 def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, r, rd, rdd,
                     CH, wheel_index, veh_mass, veh_damp, veh_ainv, veh_gravity, Cveh, G_nn, c_local,
-                    z_rows, z_index, use_z, u, q, F, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
-                    out_qdd, out_z, out_zd, out_zdd, out_force, out_iterations):
-    """Newmark stepping with Hertzian contact; q holds vehicle and wheel DOFs."""
+                    z_rows, z_index, use_z, h_dofs, h_k, h_c, h_gap, zh, Ghh, closed, u, q, F,
+                    rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd, out_z, out_zd, out_zdd,
+                    out_force, out_hforce, out_hclosed, out_iterations):
+    """Newmark stepping with Hertzian contact; q holds vehicle and wheel DOFs; ``closed`` is the
+    state of the unilateral (hanging-sleeper) supports. Returns the number of steps whose
+    support active set hit its cap."""
     nt, nw, _ = dofs.shape
     n = u.shape[0]
     nq = q.shape[0]
+    nh = h_dofs.shape[0]
     v = np.zeros(n)
     a = np.zeros(n)
     qd = np.zeros(nq)
@@ -132,6 +199,9 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
     zq = np.zeros(nq)
     delta0 = np.zeros(nw)
     Cmat = np.zeros((nw, nw))
+    t = np.zeros(nh)
+    beta = np.zeros(nh)
+    capped = 0
     for step in range(nt):
         if step > 0:
             _predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_mass,
@@ -145,7 +215,15 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
                 for j in range(nw):
                     Cmat[i, j] = G_nn[step, i, j] + Cveh[i, j]
                 Cmat[i, i] += c_local[step, i]
-            out_iterations[step] = _contact_forces(delta0, Cmat, CH, F)
+            if nh == 0:
+                out_iterations[step] = _contact_forces(delta0, Cmat, CH, F)
+            else:
+                its, passes = _contact_with_supports(step, y, Bh, dofs, N0, nm[1], delta0, Cmat,
+                                                     CH, F, h_dofs, h_k, h_c, h_gap, zh, Ghh,
+                                                     closed, t, beta)
+                out_iterations[step] = its
+                if passes > ACTIVE_SET_MAX_ITERATIONS:
+                    capped += 1
             if use_z:
                 for i in range(nw):
                     d = dofs[step, i]
@@ -155,11 +233,20 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
                             row = z_rows[z_index[d[b]]]
                             for j in range(n):
                                 y[j] -= coef * row[j]
+                for k in range(nh):
+                    ck = beta[k] - t[k]
+                    if ck != 0.0:
+                        zk = zh[k]
+                        for j in range(n):
+                            y[j] += ck * zk[j]
             else:
                 for i in range(nw):
                     d = dofs[step, i]
                     for b in range(4):
                         rhs[d[b]] -= N0[step, i, b] * F[i]
+                for k in range(nh):
+                    rhs[h_dofs[k, 0]] += beta[k] - t[k]
+                    rhs[h_dofs[k, 1]] -= beta[k] - t[k]
                 for i in range(n):
                     y[i] = rhs[i]
                 band_solve(rows, cols, inv_diag, y, work)
@@ -184,6 +271,8 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
             out_zd[step, i] = qd[w]
             out_zdd[step, i] = qdd[w]
             out_force[step, i] = -F[i]          # TTB-2D sign: negative = compression
+        _record_supports(step, u, v, h_dofs, h_k, h_c, h_gap, closed, out_hforce, out_hclosed)
+    return capped
 
 
 def local_compliance(infra, wheels) -> np.ndarray:
@@ -206,10 +295,11 @@ def static_contact(K0_solve, n: int, dofs, N, r, CH, train, loads_N, c_local=0.0
     """Static equilibrium with Hertzian contact.
 
     The half car (and the sprung mass) is statically determinate on its wheels, so the contact
-    forces are the static wheel loads P_i; the rail sags under them, each wheel sits δ_i =
-    (P_i/C_H)^{2/3} below the rail surface (whose point under the load sags by N·u plus the
-    in-element ``c_local``·P), and the suspension follows: K_v q = f_v + Bᵀ(k_p z).
-    Returns (u, q with the wheel DOFs, F).
+    forces are the static wheel loads P_i; the rail sags under them (``K0_solve(f)`` gives the
+    infrastructure's displacements under the loads f, with its hanging sleepers where it has
+    some), each wheel sits δ_i = (P_i/C_H)^{2/3} below the rail surface (whose point under the
+    load sags by N·u plus the in-element ``c_local``·P), and the suspension follows:
+    K_v q = f_v + Bᵀ(k_p z). Returns (u, q with the wheel DOFs, F).
     """
     f = np.zeros(n)
     np.add.at(f, dofs, -N * loads_N[:, None])
@@ -225,12 +315,30 @@ def static_contact(K0_solve, n: int, dofs, N, r, CH, train, loads_N, c_local=0.0
     return u, np.concatenate(q), loads_N.copy()
 
 
+def unilateral_operators(infra, fac):
+    """(h_dofs (nh, 2) permuted, k, c, gap, zh = rows A₀⁻¹h, G_hh = hᵀA₀⁻¹h) of the hanging-sleeper
+    supports that can close (h = e_sleeper − e_below)."""
+    from .coupled import unilateral_supports
+
+    h_nat, h_k, h_c, h_gap = unilateral_supports(infra)
+    h_dofs = fac.inverse_perm[h_nat].reshape(-1, 2)
+    nh = len(h_k)
+    Bh = np.zeros((infra.n_dofs, nh))
+    Bh[h_dofs[:, 0], np.arange(nh)] = 1.0
+    Bh[h_dofs[:, 1], np.arange(nh)] = -1.0
+    band_solve_multi(fac.rows, fac.cols, fac.inv_diag, Bh)
+    zh = np.ascontiguousarray(Bh.T)
+    Ghh = np.ascontiguousarray((zh[:, h_dofs[:, 0]] - zh[:, h_dofs[:, 1]]).T)
+    return h_dofs, h_k, h_c, h_gap, zh, Ghh
+
+
 def simulate_hertz(infra, train, profile, settings, record_dofs):
     """One crossing with Hertzian wheel–rail contact (RawResponse as the bonded solver)."""
     import time
 
     from .banded import factorize, narrow_ordering
-    from .coupled import RawResponse, infrastructure_operators, wheel_kinematics
+    from .coupled import (RawResponse, _with_supports, infrastructure_operators,
+                          unilateral_supports, wheel_kinematics)
     from .newmark import newmark_constants, scheme, time_grid
 
     clock = time.perf_counter
@@ -245,11 +353,19 @@ def simulate_hertz(infra, train, profile, settings, record_dofs):
     loads = -np.concatenate([static_wheel_loads_N(veh) for veh in train.vehicles])
 
     K0 = infra.stiffness + sp.diags(infra.fixed.astype(float))
-    kfac = factorize(K0, narrow_ordering(K0, infra.dof_x_m))
+    supports = unilateral_supports(infra)
+    if len(supports[1]):            # hanging sleepers: active set on their supports (coupled)
+        def K0_solve(f):
+            return _with_supports(lambda A, b: spla.spsolve(A.tocsc(), b), K0, f, supports,
+                                  infra.n_dofs)[0]
+    else:
+        K0_solve = factorize(K0, narrow_ordering(K0, infra.dof_x_m)).solve
     free = ~infra.fixed[wheels.dofs[0]]
     c_local = local_compliance(infra, wheels)
-    u0, q0, F0 = static_contact(kfac.solve, infra.n_dofs, wheels.dofs[0], wheels.N[0] * free,
+    u0, q0, F0 = static_contact(K0_solve, infra.n_dofs, wheels.dofs[0], wheels.N[0] * free,
                                 wheels.r_m[0], CH, train, -loads, c_local[0])
+    sd, _, _, gap = supports
+    closed0 = -(u0[sd[:, 0]] - u0[sd[:, 1]] + gap) > 0      # as the static active set ends
     t_setup = clock()
 
     ops = infrastructure_operators(infra, nm)
@@ -263,6 +379,7 @@ def simulate_hertz(infra, train, profile, settings, record_dofs):
     del zc
     Av_inv = np.linalg.inv(K + nm[0] * M + nm[1] * C)
     Cveh = np.ascontiguousarray(Av_inv[np.ix_(wheel_index, wheel_index)])
+    h_dofs, h_k, h_c, h_gap, zh, Ghh = unilateral_operators(infra, fac)
     t_schur = clock()
 
     nt = len(t_s)
@@ -271,15 +388,21 @@ def simulate_hertz(infra, train, profile, settings, record_dofs):
     outq = {k: np.empty((nt, len(q0))) for k in ("q", "qd", "qdd")}
     outw = {k: np.empty((nt, nw)) for k in ("z", "zd", "zdd", "F")}
     iterations = np.zeros(nt, np.int64)
+    hforce = np.zeros((nt, len(h_k)))
+    hclosed = np.zeros((nt, len(h_k)), bool)
     u = u0[fac.perm].copy()
     q = q0.copy()
     F = F0.copy()
-    integrate_hertz(fac.rows, fac.cols, fac.inv_diag, ops.m_band, ops.c_band, nm, dofs_p, wheels.N,
-                    wheels.dN, wheels.d2N, wheels.r_m, wheels.r_dot_m_s, wheels.r_ddot_m_s2, CH,
-                    wheel_index, M, C, Av_inv, f, Cveh, G_nn, c_local, z_rows, z_index, use_z, u, q, F,
-                    inv[rec], out["u"], out["v"], out["a"], outq["q"], outq["qd"], outq["qdd"],
-                    outw["z"], outw["zd"], outw["zdd"], outw["F"], iterations)
+    capped = integrate_hertz(
+        fac.rows, fac.cols, fac.inv_diag, ops.m_band, ops.c_band, nm, dofs_p, wheels.N, wheels.dN,
+        wheels.d2N, wheels.r_m, wheels.r_dot_m_s, wheels.r_ddot_m_s2, CH, wheel_index, M, C, Av_inv,
+        f, Cveh, G_nn, c_local, z_rows, z_index, use_z, h_dofs, h_k, h_c, h_gap, zh, Ghh,
+        closed0.copy(), u, q, F, inv[rec], out["u"], out["v"], out["a"], outq["q"], outq["qd"],
+        outq["qdd"], outw["z"], outw["zd"], outw["zdd"], outw["F"], hforce, hclosed, iterations)
     t_end = clock()
+    if capped:
+        log.warning("hanging sleepers: the support active set hit its cap of %d passes in %d steps",
+                    ACTIVE_SET_MAX_ITERATIONS, capped)
     keep = np.setdiff1d(np.arange(len(q0)), wheel_index)
     return RawResponse(
         t_s=t_s, x_front_m=x_front, wheels=wheels, record_dofs=rec,
@@ -287,7 +410,7 @@ def simulate_hertz(infra, train, profile, settings, record_dofs):
         qdd=outq["qdd"][:, keep], wheel_disp_m=outw["z"], wheel_vel_m_s=outw["zd"],
         wheel_accel_m_s2=outw["zdd"], contact_force_N=outw["F"], static_wheel_load_N=loads,
         dt_s=t_s[1] - t_s[0], n_dofs=infra.n_dofs + len(q0), bandwidth=fac.bandwidth,
-        support_force_N=np.zeros((nt, 0)), support_closed=np.zeros((nt, 0), bool),
+        support_force_N=hforce, support_closed=hclosed,
         active_set_passes=iterations,
         timings_s={"setup": t_setup - t0, "factorize": t_factor - t_setup,
                    "schur": t_schur - t_factor, "integrate": t_end - t_schur})
