@@ -446,3 +446,17 @@ def test_hertz_static_state_closes_a_hanging_sleeper_under_the_wheel():
     assert s.in_contact[0] and s.force_N[0] > 1e3
     assert s.force_N[0] == pytest.approx(sb.force_N[0], rel=1e-9)
     np.testing.assert_allclose(r.vehicles[0].contact_force_N[0], r.vehicles[0].static_wheel_load_N, rtol=1e-12)
+
+
+def test_hertz_hanging_sleepers_without_the_stored_columns_agree(monkeypatch):
+    """Long trains skip the stored A₀⁻¹ columns and solve twice per step; both paths agree."""
+    import ttbsense.solver.coupled as coupled
+
+    stored = simulate(_hanging_case("hertz", 0.001))
+    monkeypatch.setattr(coupled, "Z_CORRECTION_MAX_WHEELS", 0)
+    solved = simulate(_hanging_case("hertz", 0.001))
+    np.testing.assert_allclose(solved.bridge.disp_m, stored.bridge.disp_m, rtol=0, atol=1e-9 * 3.5e-5)
+    np.testing.assert_allclose(solved.vehicles[0].contact_force_N, stored.vehicles[0].contact_force_N,
+                               rtol=0, atol=1e-7 * 1.1e5)
+    for a, b in zip(solved.sleepers, stored.sleepers):
+        np.testing.assert_array_equal(a.in_contact, b.in_contact)
