@@ -72,7 +72,7 @@ def test_kill_and_resume_completes_without_duplicates(serial, tmp_path, monkeypa
     monkeypatch.setattr(campaign, "_write_manifest", real)
     ran = []
     original = campaign.run_task
-    monkeypatch.setattr(campaign, "run_task", lambda t: ran.append(t.solve) or original(t))
+    monkeypatch.setattr(campaign, "run_task", lambda t, runner=None: ran.append(t.solve) or original(t, runner))
     generate(load_recipe(SMOKE), tmp_path, workers=1, progress=False)
     assert sorted(ran) == [2, 3, 4, 5]                        # the first shard was not redone
     ids = open_dataset(tmp_path).crossings()["crossing_id"].to_pylist()
@@ -83,8 +83,8 @@ def test_kill_and_resume_completes_without_duplicates(serial, tmp_path, monkeypa
 def test_a_failing_crossing_is_recorded_not_fatal(tmp_path, monkeypatch):
     original = campaign.run_task
 
-    def flaky(task):
-        return "RuntimeError: boom" if task.solve == 1 else original(task)
+    def flaky(task, runner=None):
+        return "RuntimeError: boom" if task.solve == 1 else original(task, runner)
 
     monkeypatch.setattr(campaign, "run_task", flaky)
     summary = generate(load_recipe(SMOKE), tmp_path, workers=1, progress=False)
@@ -133,3 +133,42 @@ def test_shipped_recipes_validate(path):
     info = campaign.validate(recipe, plan(recipe))
     assert info["crossings"] == recipe.crossings * recipe.noise_realisations
     assert info["estimated_bytes"] > 0
+
+
+def test_trains_of_a_bridge_state_share_its_parameters_and_draw_their_own():
+    base = {"train": {"preset": "Manchester_x1", "speed_km_h": 100}, "bridge": {"length_m": 12},
+            "irregularity": {"psd": "FRA5"}}
+    r = recipe_from_dict({"base": base, "crossings": 10, "seed": 3, "trains_per_state": 4,
+                          "parameters": {"train.speed_km_h": {"uniform": [80, 160]},
+                                         "environment.temperature_C": {"uniform": [-10, 30]}},
+                          "damage": [{"type": "stiffness_loss", "probability": 0.5,
+                                      "location_m": {"uniform": [2, 10]}, "severity": 0.2}],
+                          "splits": {"train": 0.5, "test": 0.5}})
+    tasks = plan(r)
+    assert len(tasks) == 10
+    for state in (tasks[0:4], tasks[4:8], tasks[8:10]):
+        env = {t.scenario["environment"]["temperature_C"] for t in state}
+        dmg = {repr(t.scenario["bridge"].get("damage")) for t in state}
+        assert len(env) == 1 and len(dmg) == 1 and len({t.splits[0] for t in state}) == 1
+        assert len({t.scenario["train"]["speed_km_h"] for t in state}) == len(state)
+        assert len({t.scenario["irregularity"].get("seed") for t in state}) == len(state)
+    assert len({t.scenario["environment"]["temperature_C"] for t in tasks}) == 3
+    with pytest.raises(Exception, match=r"recipe.trains_per_state: got 0"):
+        recipe_from_dict({"base": base, "trains_per_state": 0})
+
+
+def test_crossings_of_one_state_reuse_the_model_and_equal_separate_runs():
+    from ttbsense.scenario import Scenario
+    from ttbsense.simulation import CrossingRunner, simulate
+
+    r = dataclasses.replace(load_recipe(SMOKE), crossings=3, trains_per_state=3)
+    scenarios = [Scenario.from_dict(t.scenario) for t in plan(r)]
+    runner = CrossingRunner()
+    shared = [runner.run(sc) for sc in scenarios]
+    assert shared[1].infrastructure is shared[0].infrastructure                 # built once
+    assert len({round(sc.speed_m_s, 6) for sc in scenarios}) == 3              # different trains
+    for a, sc in zip(shared, scenarios):
+        b = simulate(sc)
+        np.testing.assert_array_equal(a.bridge.accel_m_s2, b.bridge.accel_m_s2)
+        np.testing.assert_array_equal(a.bridge.static_bending_moment_Nm, b.bridge.static_bending_moment_Nm)
+        np.testing.assert_array_equal(a.vehicles[0].contact_force_N, b.vehicles[0].contact_force_N)

@@ -177,3 +177,15 @@ def test_layouts_place_sensors_where_the_issue_says():
     assert {"body_acc", "bogie1_acc", "axle_box_acc_w1", "speed", "gnss"} <= ids.keys()
     assert [ids[f"bridge_acc_{k}"].x_m for k in ("L4", "L2", "3L4")] == [12.5, 25.0, 37.5]
     assert ids["strain_L2"].x_m == 25.0 and ids["tilt_left"].x_m == 0.0 and ids["tilt_right"].x_m == 50.0
+
+
+def test_zero_phase_filter_equals_scipy_sosfiltfilt():
+    from scipy import signal
+
+    from ttbsense.sensors.chain import anti_alias_filter, zero_phase
+
+    sos = anti_alias_filter(1000.0, 200.0)
+    x = np.random.default_rng(0).standard_normal((3, 2000))
+    np.testing.assert_array_equal(zero_phase(sos, x), signal.sosfiltfilt(sos, x, axis=1))
+    short = x[:, :20]                                     # shorter than the default padding
+    np.testing.assert_array_equal(zero_phase(sos, short), signal.sosfiltfilt(sos, short, axis=1, padlen=19))

@@ -44,7 +44,9 @@ from .writers.parquet import (Crossing, _write, crossings_table, dataset_card, s
 log = logging.getLogger(__name__)
 
 RECIPE_KEYS = {"name", "description", "base", "sampling", "crossings", "seed", "parameters", "damage",
-               "hanging_sleepers", "splits", "noise_realisations", "sensors", "shard_size"}
+               "hanging_sleepers", "splits", "noise_realisations", "sensors", "shard_size",
+               "trains_per_state"}
+PER_TRAIN = ("train.", "irregularity.")   # parameters drawn per crossing; the rest per bridge state
 DISTRIBUTIONS = {"uniform", "normal", "loguniform", "integers", "choice", "grid"}
 
 
@@ -121,6 +123,7 @@ class Recipe:
     splits: dict
     noise_realisations: int
     shard_size: int
+    trains_per_state: int = 1
 
 
 def load_recipe(path: str | Path) -> Recipe:
@@ -154,8 +157,11 @@ def recipe_from_dict(data: dict, base_dir: Path | None = None) -> Recipe:
                parameters=dict(data.get("parameters", {})), damage=tuple(data.get("damage", ())),
                hanging_sleepers=tuple(data.get("hanging_sleepers", ())), splits=splits,
                noise_realisations=int(data.get("noise_realisations", 1)),
-               shard_size=int(data.get("shard_size", 100)))
+               shard_size=int(data.get("shard_size", 100)),
+               trains_per_state=data.get("trains_per_state", 1))
     require(r.crossings >= 1, "recipe.crossings", r.crossings, ">= 1")
+    require(isinstance(r.trains_per_state, int) and r.trains_per_state >= 1, "recipe.trains_per_state",
+            r.trains_per_state, "an integer >= 1")
     require(r.noise_realisations >= 1, "recipe.noise_realisations", r.noise_realisations, ">= 1")
     return r
 
@@ -201,42 +207,74 @@ def _split_of(recipe: Recipe, scenario: dict, u: float) -> str:
     return names[int(np.searchsorted(edges, u, side="right"))] if u < edges[-1] else names[-1]
 
 
+def _per_train(key: str) -> bool:
+    return key.startswith(PER_TRAIN)
+
+
 def plan(recipe: Recipe) -> list[Task]:
-    """All solves of a recipe, in order, with their parameters and seeds (no solving)."""
+    """All solves of a recipe, in order, with their parameters and seeds (no solving).
+
+    Solves come in bridge states of ``trains_per_state`` consecutive trains: the state draws the
+    bridge, track, environment and damage parameters (and a fraction split) once; each train
+    draws the ``train.*`` and ``irregularity.*`` parameters, its irregularity seed and its sensor
+    seeds. Seeds: ``SeedSequence(seed).spawn(n_states)``, each state's child spawning one child
+    for the state and one per train. Grid values apply per solve.
+    """
     points = _grid_points(recipe) if recipe.sampling in ("grid", "zip") else [{}] * recipe.crossings
-    children = np.random.SeedSequence(recipe.seed).spawn(len(points))
+    per = recipe.trains_per_state
+    states = np.random.SeedSequence(recipe.seed).spawn(-(-len(points) // per))
     tasks = []
-    for i, (point, child) in enumerate(zip(points, children)):
-        rng = np.random.default_rng(child)
-        data = copy.deepcopy(recipe.base)
-        for key, spec in recipe.parameters.items():
-            value = point[key] if key in point else draw(spec, rng, f"recipe.parameters.{key!r}")
-            _set(data, key, value)
+    for s_index, state_seq in enumerate(states):
+        state_seq, *train_seqs = state_seq.spawn(per + 1)
+        rng = np.random.default_rng(state_seq)
+        state = {key: draw(spec, rng, f"recipe.parameters.{key!r}")
+                 for key, spec in recipe.parameters.items() if not _per_train(key)}
         damage = [d for j, e in enumerate(recipe.damage)
                   if (d := _damage(e, rng, f"recipe.damage[{j}]")) is not None]
-        if damage:
-            data.setdefault("bridge", {})["damage"] = data.get("bridge", {}).get("damage", []) + damage
         hanging = []
         for j, e in enumerate(recipe.hanging_sleepers):
             e = dict(e)
             if rng.random() < e.pop("probability", 1.0):
                 hanging.append({k: draw(v, rng, f"recipe.hanging_sleepers[{j}].{k}") for k, v in e.items()})
-        if hanging:
-            data.setdefault("track", {})["hanging_sleepers"] = hanging
-        irr = data.setdefault("irregularity", {})
-        if irr.get("psd", "smooth") != "smooth" and not irr.get("file"):
-            irr["seed"] = int(child.generate_state(1, np.uint32)[0])
-        data["name"] = f"{recipe.name}-{i:05d}"
-        k = recipe.noise_realisations
-        seeds = tuple(int(s) for s in child.generate_state(k + 1, np.uint32)[1:])
-        split = _split_of(recipe, data, float(rng.random()))
-        tasks.append(Task(i, tuple(range(i * k, (i + 1) * k)), (split,) * k, data, seeds))
+        u_split = float(rng.random())
+        for j, child in enumerate(train_seqs):
+            i = s_index * per + j
+            if i >= len(points):
+                break
+            tasks.append(_task(recipe, i, points[i], state, damage, hanging, u_split, child))
     return tasks
+
+
+def _task(recipe: Recipe, i: int, point: dict, state: dict, damage: list, hanging: list,
+          u_split: float, child: np.random.SeedSequence) -> Task:
+    rng = np.random.default_rng(child)
+    data = copy.deepcopy(recipe.base)
+    for key, spec in recipe.parameters.items():
+        if key in point:
+            value = point[key]
+        elif _per_train(key):
+            value = draw(spec, rng, f"recipe.parameters.{key!r}")
+        else:
+            value = state[key]
+        _set(data, key, value)
+    if damage:
+        data.setdefault("bridge", {})["damage"] = data.get("bridge", {}).get("damage", []) + copy.deepcopy(damage)
+    if hanging:
+        data.setdefault("track", {})["hanging_sleepers"] = copy.deepcopy(hanging)
+    irr = data.setdefault("irregularity", {})
+    if irr.get("psd", "smooth") != "smooth" and not irr.get("file"):
+        irr["seed"] = int(child.generate_state(1, np.uint32)[0])
+    data["name"] = f"{recipe.name}-{i:05d}"
+    k = recipe.noise_realisations
+    seeds = tuple(int(s) for s in child.generate_state(k + 1, np.uint32)[1:])
+    split = _split_of(recipe, data, u_split)
+    return Task(i, tuple(range(i * k, (i + 1) * k)), (split,) * k, data, seeds)
 
 
 def validate(recipe: Recipe, tasks: list[Task]) -> dict:
     """Build every scenario before any work; samples per sensor, time and size estimates."""
     from .simulation import layout_of
+    from .solver.newmark import time_grid
 
     samples = 0
     n_samples: dict[str, int] = {}
@@ -245,7 +283,9 @@ def validate(recipe: Recipe, tasks: list[Task]) -> dict:
             sc = Scenario.from_dict(t.scenario)
         except ScenarioError as err:
             raise ScenarioError(f"recipe {recipe.name!r}, crossing {t.solve}: {err}") from None
-        duration = layout_of(sc).travel_m / sc.speed_m_s
+        sol = sc.solver
+        duration = time_grid(layout_of(sc).travel_m, sc.speed_m_s, sol.max_frequency_hz, sol.dt_s,
+                             sol.ttb2d_compat)[-1]
         for s in sc.sensors:
             k = int(math.floor(duration * s.rate_hz + 1e-9)) + 1
             n_samples[s.id] = max(n_samples.get(s.id, 0), k)
@@ -270,15 +310,18 @@ class LiteResult:
         return self.label_record
 
 
-def run_task(task: Task):
-    """Solve one task and draw its noise realisations; errors come back as strings."""
-    from .sensors import observe
-    from .simulation import simulate
+def run_task(task: Task, runner=None):
+    """Solve one task and draw its noise realisations; errors come back as strings.
+
+    ``runner``: a `simulation.CrossingRunner` shared with the neighbouring tasks, so tasks of
+    one bridge state reuse its model and factorisations."""
+    from .sensors import observe_realisations
+    from .simulation import CrossingRunner
 
     try:
         sc = Scenario.from_dict(task.scenario)
-        r = simulate(sc, observe_sensors=False)
-        draws = [observe(r, sc.sensors, seed) for seed in task.sensor_seeds]
+        r = (runner or CrossingRunner()).run(sc, observe_sensors=False)
+        draws = observe_realisations(r, sc.sensors, task.sensor_seeds)
         if task.recording:
             from .writers.rerun import write_recording
 
@@ -289,6 +332,26 @@ def run_task(task: Task):
                 for cid, split, obs in zip(task.crossing_ids, task.splits, draws)]
     except Exception as err:                                   # recorded, not fatal
         return f"{type(err).__name__}: {err}"
+
+
+def run_tasks(tasks: list[Task]) -> list:
+    """`run_task` for consecutive tasks in one worker, sharing one `CrossingRunner`."""
+    from .simulation import CrossingRunner
+
+    runner = CrossingRunner()
+    return [run_task(t, runner) for t in tasks]
+
+
+def _chunks(recipe: Recipe, shard: list[Task]) -> list[list[Task]]:
+    """Work units of a shard: whole bridge states (or 4 solves), aligned to the state grid."""
+    per = recipe.trains_per_state if recipe.trains_per_state > 1 else 4
+    out: list[list[Task]] = []
+    for t in shard:
+        if out and t.solve // per == out[-1][0].solve // per:
+            out[-1].append(t)
+        else:
+            out.append([t])
+    return out
 
 
 def _executor(workers: int, scheduler: str | None):
@@ -358,7 +421,8 @@ def generate(recipe: Recipe, root: str | Path, *, workers: int = 1, scheduler: s
                 bar.update(len(shard))
                 continue
             done = []
-            for task, out in zip(shard, _gather(mapper(run_task, shard))):
+            outs = (o for chunk in _gather(mapper(run_tasks, _chunks(recipe, shard))) for o in chunk)
+            for task, out in zip(shard, outs):
                 ok = not isinstance(out, str)
                 manifest[task.solve] = {"solve": task.solve, "crossings": json.dumps(task.crossing_ids),
                                         "split": task.splits[0], "status": "done" if ok else "failed",

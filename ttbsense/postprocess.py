@@ -25,22 +25,30 @@ def _moment_and_shear(a, EI_ends, w, theta, moment, shear):
     wr = np.full(n_el, 0.5)
     wl[0] = 1.0
     wr[-1] = 1.0
+    # Per element: w''(0) = p·Δw − q1·θ1 − q2·θ2, w''(a) = −p·Δw + q2·θ1 + q1·θ2.
+    p = 6.0 / a ** 2
+    q1 = 4.0 / a
+    q2 = 2.0 / a
+    vm = 0.5 * (EI_ends[:, 0] + EI_ends[:, 1]) / a       # V = (ĒI·(c1 − c0) + ΔEI·(c0 + c1)/2)/a
+    vd = 0.5 * (EI_ends[:, 1] - EI_ends[:, 0]) / a
+    ml = wl * EI_ends[:, 0]
+    mr = wr * EI_ends[:, 1]
     for t in range(nt):
+        wt, tt, mt, st = w[t], theta[t], moment[t], shear[t]
         for i in range(n_el + 1):
-            moment[t, i] = 0.0
-            shear[t, i] = 0.0
+            mt[i] = 0.0
+            st[i] = 0.0
         for e in range(n_el):
-            dw = w[t, e + 1] - w[t, e]
-            t1 = theta[t, e]
-            t2 = theta[t, e + 1]
-            c0 = 6 * dw / a[e] ** 2 - (4 * t1 + 2 * t2) / a[e]     # w''(0)
-            c1 = -6 * dw / a[e] ** 2 + (2 * t1 + 4 * t2) / a[e]    # w''(a)
-            el, er = EI_ends[e, 0], EI_ends[e, 1]
-            moment[t, e] += wl[e] * el * c0
-            moment[t, e + 1] += wr[e] * er * c1
-            v = (0.5 * (el + er) * (c1 - c0) + (er - el) * 0.5 * (c0 + c1)) / a[e]
-            shear[t, e] += wl[e] * v
-            shear[t, e + 1] += wr[e] * v
+            dw = p[e] * (wt[e + 1] - wt[e])
+            t1 = tt[e]
+            t2 = tt[e + 1]
+            c0 = dw - q1[e] * t1 - q2[e] * t2
+            c1 = -dw + q2[e] * t1 + q1[e] * t2
+            mt[e] += ml[e] * c0
+            mt[e + 1] += mr[e] * c1
+            v = vm[e] * (c1 - c0) + vd[e] * (c0 + c1)
+            st[e] += wl[e] * v
+            st[e + 1] += wr[e] * v
 
 
 def moment_and_shear(beam: Beam, w: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -51,32 +59,54 @@ def moment_and_shear(beam: Beam, w: np.ndarray, theta: np.ndarray) -> tuple[np.n
     for constant EI). Interior nodes take the mean of their two elements. Returned as
     (n_nodes, nt) views of step-major arrays.
     """
-    wt, tt = np.ascontiguousarray(w.T), np.ascontiguousarray(theta.T)
+    wt, tt = w.T, theta.T                       # step-major views, no copies
     moment = np.empty(wt.shape)
     shear = np.empty(wt.shape)
     _moment_and_shear(beam.element_length_m, beam.EI_ends_Nm2, wt, tt, moment, shear)
     return moment.T, shear.T
 
 
-def quasi_static_bridge(infra: Infrastructure, dofs: np.ndarray, N: np.ndarray,
-                        loads_N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Bridge w, θ (n_nodes, nt) of the track + bridge under the static axle loads at each step.
-
-    K·U_st(t) = Σ_i P_i·N_i(t) with the infrastructure stiffness only (TTB-2D §10.3), through
-    the influence rows K⁻¹[bridge DOFs, :] from one factorisation. ``loads_N`` negative = down.
-    """
+def static_influence(infra: Infrastructure) -> np.ndarray:
+    """K⁻¹[:, bridge DOFs] (n, n_bridge_dofs), natural order: row j = bridge w, θ under a unit
+    load at DOF j (K symmetric)."""
     K = infra.stiffness + sp.diags(infra.fixed.astype(float))
     fac = factorize(K, narrow_ordering(K, infra.dof_x_m))
     bridge_dofs = np.concatenate([infra.bridge.dof_w, infra.bridge.dof_theta])
     rows = compliance_rows(fac.rows, fac.cols, fac.inv_diag, fac.inverse_perm[bridge_dofs])
-    influence = rows[:, fac.inverse_perm]                   # (n_bridge_dofs, n) natural order
-    nt = dofs.shape[0]
-    steps = np.broadcast_to(np.arange(nt)[:, None, None], dofs.shape)
-    load = sp.csr_matrix(((N * loads_N[None, :, None]).ravel(), (steps.ravel(), dofs.ravel())),
-                         shape=(nt, infra.n_dofs))
-    out = (load @ influence.T).T                            # (n_bridge_dofs, nt) view
+    return np.ascontiguousarray(rows[:, fac.inverse_perm].T)
+
+
+@numba.njit(cache=True)
+def _superpose(influence, dofs, weights, out):
+    # out[t] = Σ_i,a weights[t, i, a]·influence[dofs[t, i, a]]
+    nt, nw, _ = dofs.shape
+    m = influence.shape[1]
+    for t in range(nt):
+        o = out[t]
+        o[:] = 0.0
+        for i in range(nw):
+            for a in range(4):
+                c = weights[t, i, a]
+                if c != 0.0:
+                    row = influence[dofs[t, i, a]]
+                    for k in range(m):
+                        o[k] += c * row[k]
+
+
+def quasi_static_bridge(infra: Infrastructure, dofs: np.ndarray, N: np.ndarray, loads_N: np.ndarray,
+                        influence: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Bridge w, θ (n_nodes, nt) of the track + bridge under the static axle loads at each step.
+
+    K·U_st(t) = Σ_i P_i·N_i(t) with the infrastructure stiffness only (TTB-2D §10.3), by
+    superposing the influence rows K⁻¹[:, bridge DOFs] (`static_influence`, computed here if not
+    given). ``loads_N`` negative = down.
+    """
+    if influence is None:
+        influence = static_influence(infra)
+    out = np.empty((dofs.shape[0], influence.shape[1]))
+    _superpose(influence, np.ascontiguousarray(dofs), np.ascontiguousarray(N * loads_N[None, :, None]), out)
     nb = infra.bridge.n_nodes
-    return out[:nb], out[nb:]
+    return out[:, :nb].T, out[:, nb:].T
 
 
 def hermite_at(beam: Beam, x_m: float, w: np.ndarray, theta: np.ndarray,

@@ -14,7 +14,7 @@ from .geometry import Layout, track_layout, trackless_layout
 from .errors import ScenarioError
 from .irregularity import Profile, load_profile, smooth_profile, synthesize_profile
 from .model import Infrastructure, build_infrastructure
-from .postprocess import hermite_at, linear_at, moment_and_shear, quasi_static_bridge
+from .postprocess import hermite_at, linear_at, moment_and_shear, quasi_static_bridge, static_influence
 from .result import BridgeResponse, Result, SectionResponse, SleeperResponse, VehicleResponse
 from .scenario import Scenario
 from .sensors.chain import observe
@@ -62,21 +62,59 @@ def profile_of(scenario: Scenario, layout: Layout) -> Profile:
                               rng=np.random.default_rng(seed), seed=seed)
 
 
-def build(scenario: Scenario) -> Model:
-    """Layout, track + bridge matrices, vehicles and profile of a scenario."""
+def build(scenario: Scenario, infrastructure: Infrastructure | None = None) -> Model:
+    """Layout, track + bridge matrices, vehicles and profile of a scenario (``infrastructure``:
+    reuse one already built for the same `infrastructure_key`)."""
     layout = layout_of(scenario)
-    infra = build_infrastructure(layout, scenario.bridge, scenario.track, scenario.damage,
-                                 scenario.hanging_sleepers)
+    infra = infrastructure or build_infrastructure(layout, scenario.bridge, scenario.track,
+                                                   scenario.damage, scenario.hanging_sleepers)
     _, offsets = axle_layout(scenario.vehicles)
     train = Train(tuple(vehicle_model(v) for v in scenario.vehicles), tuple(offsets),
                   scenario.speed_m_s, scenario.defects)
     return Model(scenario, layout, infra, train, profile_of(scenario, layout))
 
 
+def infrastructure_key(scenario: Scenario) -> str:
+    """Scenarios with equal keys have identical track + bridge models (layout, bridge, track,
+    damage, hanging sleepers), so they can share one model and its factorisations."""
+    return repr((layout_of(scenario), scenario.bridge, scenario.track, scenario.damage,
+                 scenario.hanging_sleepers))
+
+
 def simulate(scenario: Scenario, *, observe_sensors: bool = True) -> Result:
     """Run one crossing and post-process every output (and sample its sensors, unless told not)."""
+    return _simulate(scenario, observe_sensors, None, {})
+
+
+class CrossingRunner:
+    """Runs crossings one after another; consecutive crossings of the same infrastructure
+    (`infrastructure_key`: e.g. several trains over one bridge state) share the track + bridge
+    model, the factorised Newmark matrix and the static influence lines. Each Result is
+    identical to `simulate` of its scenario."""
+
+    def __init__(self):
+        self._key, self._infra, self._cache = None, None, {}
+
+    def run(self, scenario: Scenario, *, observe_sensors: bool = True) -> Result:
+        key = infrastructure_key(scenario)
+        if key != self._key:
+            self._key, self._infra, self._cache = key, None, {}
+        result = _simulate(scenario, observe_sensors, self._infra, self._cache)
+        self._infra = result.infrastructure
+        return result
+
+
+def simulate_many(scenarios, *, observe_sensors: bool = True):
+    """Results of several scenarios, in order, sharing what they can (`CrossingRunner`)."""
+    runner = CrossingRunner()
+    for scenario in scenarios:
+        yield runner.run(scenario, observe_sensors=observe_sensors)
+
+
+def _simulate(scenario: Scenario, observe_sensors: bool, infra: Infrastructure | None,
+              cache: dict) -> Result:
     start = time.perf_counter()
-    model = build(scenario)
+    model = build(scenario, infra)
     built = time.perf_counter()
     infra = model.infrastructure
     for spec in scenario.sensors:
@@ -85,9 +123,11 @@ def simulate(scenario: Scenario, *, observe_sensors: bool = True) -> Result:
         [np.zeros(0, int)] + [track_dofs(spec, infra) for spec in scenario.sensors])).astype(int)
     monitored = infra.sleeper_support_dofs[monitored_sleepers(infra, scenario.sleepers_from_bridge)]
     record = np.concatenate([infra.bridge.dof_w, infra.bridge.dof_theta, monitored.ravel(), sensor_dofs])
-    raw = integrate_crossing(infra, model.train, model.profile, scenario.solver, record)
+    raw = integrate_crossing(infra, model.train, model.profile, scenario.solver, record, cache)
     solved = time.perf_counter()
-    result = _package(model, raw, start, sensor_dofs)
+    if "static_influence" not in cache:
+        cache["static_influence"] = static_influence(infra)
+    result = _package(model, raw, start, sensor_dofs, cache["static_influence"])
     if scenario.sensors and observe_sensors:
         result = dataclasses.replace(result, observations=observe(result, scenario.sensors,
                                                                   scenario.sensor_seed))
@@ -144,13 +184,15 @@ def _sleepers(infra: Infrastructure, raw: RawResponse, first: int,
     return tuple(out)
 
 
-def _package(model: Model, raw: RawResponse, start: float, sensor_dofs=np.zeros(0, int)) -> Result:
+def _package(model: Model, raw: RawResponse, start: float, sensor_dofs=np.zeros(0, int),
+             influence: np.ndarray | None = None) -> Result:
     infra = model.infrastructure
     beam = infra.bridge
     nb = beam.n_nodes
     w, th = raw.u[:, :nb].T, raw.u[:, nb:2 * nb].T
     bm, shear = moment_and_shear(beam, w, th)
-    sw, sth = quasi_static_bridge(infra, raw.wheels.dofs, raw.wheels.N, raw.static_wheel_load_N)
+    sw, sth = quasi_static_bridge(infra, raw.wheels.dofs, raw.wheels.N, raw.static_wheel_load_N,
+                                  influence)
     sbm, sshear = moment_and_shear(beam, sw, sth)
     x0 = model.layout.bridge_start_m
     bridge = BridgeResponse(

@@ -39,14 +39,13 @@ def bench_case(label: str, file: str, repeat: int) -> dict:
             best = r
         del r
     t = best.timings_s
-    solve = t["setup"] + t["factorize"] + t["schur"] + t["integrate"]
+    solve = sum(t.get(k, 0.0) for k in ("setup", "factorize", "schur", "integrate"))
     print(f"\n{label} ({file})")
     print(f"  DOFs {best.n_dofs}, steps {best.n_steps}, dt {best.dt_s * 1e3:.4f} ms")
     print(f"  end-to-end {best.wall_time_s:.3f} s (best of {repeat}; a first run took {first_s:.3f} s)")
     print(f"    build model        {t['build'] * 1e3:8.1f} ms")
-    print(f"    initial state etc. {t['setup'] * 1e3:8.1f} ms")
-    print(f"    factorise          {t['factorize'] * 1e3:8.1f} ms")
-    print(f"    Schur precompute   {t['schur'] * 1e3:8.1f} ms")
+    print(f"    factorise, A₀⁻¹ cols {t['factorize'] * 1e3:6.1f} ms")
+    print(f"    wheels, static state, Schur {(t['setup'] + t.get('schur', 0.0)) * 1e3:.1f} ms")
     print(f"    time stepping      {t['integrate'] * 1e3:8.1f} ms  "
           f"({best.n_steps / t['integrate']:,.0f} steps/s, {t['integrate'] / best.n_steps * 1e6:.1f} µs/step)")
     print(f"    post-processing    {t['postprocess'] * 1e3:8.1f} ms")

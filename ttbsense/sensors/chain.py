@@ -71,9 +71,28 @@ def band_limit(x: np.ndarray, solver_rate_hz: float, spec: SensorSpec) -> np.nda
     return y
 
 
+@lru_cache(maxsize=64)
+def _steady_state(sos_bytes: bytes) -> np.ndarray:
+    """`scipy.signal.sosfilt_zi` of a filter (cached: it is the same for every crossing)."""
+    return signal.sosfilt_zi(np.frombuffer(sos_bytes).reshape(-1, 6))
+
+
+def zero_phase(sos: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """Forward–backward filtering of the rows of X, as `scipy.signal.sosfiltfilt` (odd padding
+    of 3·(number of taps) samples, steady-state initial conditions), with the initial
+    conditions cached per filter."""
+    ntaps = 2 * len(sos) + 1 - min((sos[:, 2] == 0).sum(), (sos[:, 5] == 0).sum())
+    edge = min(3 * ntaps, X.shape[1] - 1)
+    ext = np.concatenate([2 * X[:, :1] - X[:, edge:0:-1], X, 2 * X[:, -1:] - X[:, -2:-edge - 2:-1]], axis=1)
+    zi = _steady_state(np.ascontiguousarray(sos).tobytes())[:, None, :]
+    y, _ = signal.sosfilt(sos, ext, axis=1, zi=zi * ext[None, :, :1])
+    y, _ = signal.sosfilt(sos, y[:, ::-1], axis=1, zi=zi * y[None, :, -1:])
+    return y[:, ::-1][:, edge:-edge] if edge > 0 else y[:, ::-1]
+
+
 def resample(t_s: np.ndarray, X: np.ndarray, sos: np.ndarray):
     """Anti-alias (zero phase) the rows of X (m, nt) and return a cubic spline of them in time."""
-    Y = signal.sosfiltfilt(sos, X, axis=1) if len(sos) else X
+    Y = zero_phase(sos, X) if len(sos) else X
     return make_interp_spline(t_s, Y.T, k=3)
 
 
@@ -114,12 +133,19 @@ def _sample_times(spec: SensorSpec, t_s: np.ndarray, rng: np.random.Generator):
 
 
 def measure_all(specs, t_s: np.ndarray, cleans, seed: int) -> tuple[Observation, ...]:
-    """Run the chain for sensors whose clean signals at the solver times are ``cleans``.
+    """Run the chain for sensors whose clean signals at the solver times are ``cleans``."""
+    return measure_realisations(specs, t_s, cleans, [seed])[0]
 
-    Sensors with the same rate share one anti-alias pass and one spline over all their signals.
+
+def measure_realisations(specs, t_s: np.ndarray, cleans, seeds) -> list[tuple[Observation, ...]]:
+    """The chain for several noise realisations (one per seed) of the same clean signals.
+
+    The deterministic part (sensor response, anti-alias filter, resampling) runs once: sensors
+    with the same rate share one anti-alias pass and one spline over all their signals; only
+    clock jitter, noise, drift and digitisation are drawn per seed.
     """
     solver_rate = 1.0 / (t_s[1] - t_s[0])
-    out = [None] * len(specs)
+    out = [[None] * len(specs) for _ in seeds]
     rates = {}
     for j, spec in enumerate(specs):
         if spec.rate_hz > solver_rate * (1 + 1e-9):
@@ -140,18 +166,21 @@ def measure_all(specs, t_s: np.ndarray, cleans, seed: int) -> tuple[Observation,
         for j in members:
             clean_row[j] = k
             k += 2 if j in banded_row else 1
-        nominal = None
-        for j in members:
-            spec = specs[j]
-            rng = np.random.default_rng(sensor_seed(seed, spec.id))
-            times, actual = _sample_times(spec, t_s, rng)
-            if nominal is None or len(nominal) != len(times):
-                nominal, values = times, spline(times)
-            ideal = values[:, clean_row[j]]
-            col = banded_row.get(j, clean_row[j])
-            raw = values[:, col] if actual is None else spline(actual)[:, col]
-            out[j] = Observation(spec, nominal, ideal, digitise(add_noise(raw, spec, rng), spec, rng), seed)
-    return tuple(out)
+        sampled = {}                                  # spline values at each nominal time grid
+        for r, seed in enumerate(seeds):
+            for j in members:
+                spec = specs[j]
+                rng = np.random.default_rng(sensor_seed(seed, spec.id))
+                nominal, actual = _sample_times(spec, t_s, rng)
+                if len(nominal) not in sampled:
+                    sampled[len(nominal)] = spline(nominal)
+                values = sampled[len(nominal)]
+                ideal = values[:, clean_row[j]]
+                col = banded_row.get(j, clean_row[j])
+                raw = values[:, col] if actual is None else spline(actual)[:, col]
+                out[r][j] = Observation(spec, nominal, ideal, digitise(add_noise(raw, spec, rng), spec, rng),
+                                        seed)
+    return [tuple(o) for o in out]
 
 
 def measure(spec: SensorSpec, t_s: np.ndarray, clean: np.ndarray, seed: int) -> Observation:
@@ -163,4 +192,10 @@ def observe(result, sensors, seed: int | None = None) -> tuple[Observation, ...]
     """Observations of all sensors on a crossing; the seed actually used is recorded in each."""
     if seed is None:
         seed = int(np.random.SeedSequence().entropy % 2**63)
-    return measure_all(list(sensors), result.t_s, [clean_signal(s, result) for s in sensors], seed)
+    return observe_realisations(result, sensors, [seed])[0]
+
+
+def observe_realisations(result, sensors, seeds) -> list[tuple[Observation, ...]]:
+    """`observe` for several seeds: independent noise draws over one clean chain."""
+    return measure_realisations(list(sensors), result.t_s, [clean_signal(s, result) for s in sensors],
+                                list(seeds))

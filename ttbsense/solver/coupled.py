@@ -148,7 +148,7 @@ def wheel_kinematics(infra: Infrastructure, train: Train, t_s: np.ndarray, profi
     lay = infra.layout
     v = train.speed_m_s
     x_front = lay.train_start_m + v * t_s
-    if not compat or lay.train_end_m < lay.model_length_m:   # TTB-2D snaps only inside the rail
+    if compat and lay.train_end_m < lay.model_length_m:      # TTB-2D snaps only inside the rail
         x_front[-1] = lay.train_end_m
     x = x_front[:, None] - train.wheel_offsets_m[None, :]
     beam = infra.running
@@ -300,48 +300,27 @@ def infrastructure_operators(infra: Infrastructure, nm: np.ndarray) -> Infrastru
                                    fac.inverse_perm[run_dofs], run_local)
 
 
-def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: SolverSettings,
-             record_dofs: np.ndarray) -> RawResponse:
-    """Integrate one crossing; record the given infrastructure DOFs (natural numbering)."""
-    if settings.contact == "hertz":
-        from .hertz import simulate_hertz
+@dataclass(frozen=True, eq=False)
+class SharedOperators:
+    """Everything of a solve that depends only on the infrastructure and Δt: the factorised
+    effective matrix, its A₀⁻¹ columns at the running beam (``zc``) and the unilateral
+    (hanging-sleeper) supports with their A₀⁻¹ columns ``zh`` and Ghh = hᵀA₀⁻¹h."""
 
-        return simulate_hertz(infra, train, profile, settings, record_dofs)
-    clock = time.perf_counter
-    t_start = clock()
-    lay = infra.layout
-    t_s = time_grid(lay.travel_m, train.speed_m_s, settings.max_frequency_hz, settings.dt_s,
-                    settings.ttb2d_compat)
-    dt = t_s[1] - t_s[0]
-    gamma, beta = scheme(settings.newmark)
-    nm = newmark_constants(gamma, beta, dt)
-    x_front, wheels = wheel_kinematics(infra, train, t_s, profile, settings.ttb2d_compat)
-    nw = train.n_wheels
-    loads = -np.concatenate([static_wheel_loads_N(veh) for veh in train.vehicles])
-    W, E, kappa, mw, kp, cp = _coupling_vectors(wheels, train, nm)
-    u0, q0, closed0 = _static_state(infra, train, wheels, settings, loads)
-    t_setup = clock()
+    nm: np.ndarray
+    ops: InfrastructureOperators
+    zc: np.ndarray | None
+    h_dofs: np.ndarray          # (nh, 2) permuted
+    h_k: np.ndarray
+    h_c: np.ndarray
+    h_gap: np.ndarray
+    zh: np.ndarray              # (nh, n)
+    Ghh: np.ndarray             # (nh, nh)
 
+
+def shared_operators(infra: Infrastructure, nm: np.ndarray, interaction: bool = True) -> SharedOperators:
+    """Factorise A₀ once for every crossing of ``infra`` at the Δt of ``nm``."""
     ops = infrastructure_operators(infra, nm)
-    fac, m_band, c_band, inv = ops.fac, ops.m_band, ops.c_band, ops.fac.inverse_perm
-    dofs_p = inv[wheels.dofs]
-    t_factor = clock()
-
-    use_z = False
-    z_rows = np.zeros((1, 1))
-    z_index = np.zeros(infra.n_dofs, np.int64)
-    Mv, Cv = train.block("mass"), train.block("damping")
-    veh_ainv = np.linalg.inv(train.block("stiffness") + nm[0] * Mv + nm[1] * Cv)
-    B = train.wheel_map()
-    H = B @ veh_ainv @ B.T
-    if settings.interaction:
-        zc = ops.compliance()
-        S = schur_matrices(zc, ops.run_local[wheels.dofs], dofs_p, wheels.N, W, E, kappa, H)
-        s_inv = np.linalg.inv(S)
-        use_z, z_rows, z_index = ops.correction(zc, nw)
-        del zc
-    else:
-        s_inv = np.zeros((1, nw, nw))
+    fac, inv = ops.fac, ops.fac.inverse_perm
     h_nat, h_k, h_c, h_gap = unilateral_supports(infra)
     h_dofs = inv[h_nat].reshape(-1, 2)
     nh = len(h_k)
@@ -351,46 +330,139 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
     band_solve_multi(fac.rows, fac.cols, fac.inv_diag, Bh)
     zh = np.ascontiguousarray(Bh.T)                            # A₀⁻¹(e_sleeper − e_below)
     Ghh = np.ascontiguousarray(zh[:, h_dofs[:, 0]] - zh[:, h_dofs[:, 1]]).T.copy()
-    t_schur = clock()
+    return SharedOperators(nm, ops, ops.compliance() if interaction else None,
+                           h_dofs, h_k, h_c, h_gap, zh, Ghh)
 
-    nt = len(t_s)
+
+@dataclass(frozen=True, eq=False)
+class CrossingArrays:
+    """The per-crossing inputs of the time-stepping kernels (vehicle DOFs in train order,
+    infrastructure DOFs permuted)."""
+
+    t_s: np.ndarray
+    x_front_m: np.ndarray
+    wheels: Wheels
+    dofs_p: np.ndarray          # (nt, nw, 4) permuted DOFs under each wheel
+    W: np.ndarray
+    E: np.ndarray
+    wheel_mass: np.ndarray
+    kp: np.ndarray
+    cp: np.ndarray
+    wheel_map: np.ndarray       # (nw, nq)
+    loads: np.ndarray           # (nw,) static wheel loads, negative = down
+    veh_mass: np.ndarray
+    veh_damp: np.ndarray
+    veh_ainv: np.ndarray
+    veh_gravity: np.ndarray
+    H: np.ndarray               # B·A_v⁻¹·Bᵀ
+    s_inv: np.ndarray           # (nt, nw, nw) inverse Schur matrices
+    u0: np.ndarray              # permuted initial infrastructure state
+    q0: np.ndarray
+    closed0: np.ndarray         # initial state of the unilateral supports
+
+
+def crossing_arrays(infra: Infrastructure, train: Train, profile: Profile, settings: SolverSettings,
+                    t_s: np.ndarray, shared: SharedOperators) -> CrossingArrays:
+    """Wheel kinematics, static initial state and Schur inverses of one crossing."""
+    nm = shared.nm
+    ops = shared.ops
+    inv = ops.fac.inverse_perm
+    x_front, wheels = wheel_kinematics(infra, train, t_s, profile, settings.ttb2d_compat)
+    nw = train.n_wheels
+    loads = -np.concatenate([static_wheel_loads_N(veh) for veh in train.vehicles])
+    W, E, kappa, mw, kp, cp = _coupling_vectors(wheels, train, nm)
+    u0, q0, closed0 = _static_state(infra, train, wheels, settings, loads)
+    Mv, Cv = train.block("mass"), train.block("damping")
+    veh_ainv = np.linalg.inv(train.block("stiffness") + nm[0] * Mv + nm[1] * Cv)
+    B = train.wheel_map()
+    H = B @ veh_ainv @ B.T
+    dofs_p = inv[wheels.dofs]
+    if settings.interaction:
+        S = schur_matrices(shared.zc, ops.run_local[wheels.dofs], dofs_p, wheels.N, W, E, kappa, H)
+        s_inv = np.linalg.inv(S)
+    else:
+        s_inv = np.zeros((1, nw, nw))
+    return CrossingArrays(t_s, x_front, wheels, dofs_p, W, E, mw, kp, cp, B, loads, Mv, Cv, veh_ainv,
+                          np.concatenate([v.gravity_load_N for v in train.vehicles]), H, s_inv,
+                          u0[ops.fac.perm].copy(), q0.copy(), closed0.copy())
+
+
+def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: SolverSettings,
+             record_dofs: np.ndarray, cache: dict | None = None) -> RawResponse:
+    """Integrate one crossing; record the given infrastructure DOFs (natural numbering).
+
+    ``cache``: a dict kept across crossings of this same ``infra`` (e.g. a campaign's bridge
+    state): the factorised operators are stored there per time step and scheme and reused, so
+    many crossings cost one factorisation (results are identical to separate runs)."""
+    if settings.contact == "hertz":
+        from .hertz import simulate_hertz
+
+        return simulate_hertz(infra, train, profile, settings, record_dofs)
+    clock = time.perf_counter
+    t_start = clock()
+    t_s = time_grid(infra.layout.travel_m, train.speed_m_s, settings.max_frequency_hz, settings.dt_s,
+                    settings.ttb2d_compat)
+    dt = t_s[1] - t_s[0]
+    nm = newmark_constants(*scheme(settings.newmark), dt)
+    key = ("operators", float(dt), settings.newmark, settings.interaction)
+    cache = {} if cache is None else cache
+    if cache.setdefault("infrastructure", infra) is not infra:
+        raise ValueError("simulate: the operator cache belongs to another infrastructure")
+    if key not in cache:
+        cache[key] = shared_operators(infra, nm, settings.interaction)
+    shared = cache[key]
+    t_factor = clock()
+    c = crossing_arrays(infra, train, profile, settings, t_s, shared)
+    t_schur = clock()
+    fac = shared.ops.fac
+    use_z, z_rows, z_index = (shared.ops.correction(shared.zc, train.n_wheels) if settings.interaction
+                              else (False, np.zeros((1, 1)), np.zeros(infra.n_dofs, np.int64)))
+    nt, nw, nh = len(t_s), train.n_wheels, len(shared.h_k)
     rec = np.asarray(record_dofs, np.int64)
-    out = {k: np.empty((nt, len(rec))) for k in ("u", "v", "a")}
-    outq = {k: np.empty((nt, train.n_dofs)) for k in ("q", "qd", "qdd")}
-    outw = {k: np.empty((nt, nw)) for k in ("z", "zd", "zdd", "F")}
-    out_hforce = np.zeros((nt, nh))
-    out_hclosed = np.zeros((nt, nh), bool)
-    out_passes = np.zeros(nt, np.int64)
-    u = u0[fac.perm].copy()
-    q = q0.copy()
-    integrate(fac.rows, fac.cols, fac.inv_diag, m_band, c_band, nm, train.speed_m_s, GRAVITY_M_S2,
-              dofs_p, wheels.N, wheels.dN, wheels.d2N, W, E,
-              wheels.r_m, wheels.r_dot_m_s, wheels.r_ddot_m_s2,
-              mw, kp, cp, B, loads, Mv, Cv, veh_ainv,
-              np.concatenate([v.gravity_load_N for v in train.vehicles]),
-              settings.interaction, s_inv, z_rows, z_index, use_z,
-              h_dofs, h_k, h_c, h_gap, zh, Ghh, closed0.copy(), H,
-              u, q, inv[rec], out["u"], out["v"], out["a"], outq["q"], outq["qd"], outq["qdd"],
-              outw["z"], outw["zd"], outw["zdd"], outw["F"], out_hforce, out_hclosed, out_passes)
+    out = _outputs(nt, len(rec), train.n_dofs, nw, nh)
+    u, q = c.u0.copy(), c.q0.copy()
+    integrate(fac.rows, fac.cols, fac.inv_diag, shared.ops.m_band, shared.ops.c_band, nm,
+              train.speed_m_s, GRAVITY_M_S2,
+              c.dofs_p, c.wheels.N, c.wheels.dN, c.wheels.d2N, c.W, c.E,
+              c.wheels.r_m, c.wheels.r_dot_m_s, c.wheels.r_ddot_m_s2,
+              c.wheel_mass, c.kp, c.cp, c.wheel_map, c.loads, c.veh_mass, c.veh_damp, c.veh_ainv,
+              c.veh_gravity, settings.interaction, c.s_inv, z_rows, z_index, use_z,
+              shared.h_dofs, shared.h_k, shared.h_c, shared.h_gap, shared.zh, shared.Ghh,
+              c.closed0.copy(), c.H, u, q, fac.inverse_perm[rec], *out)
     t_end = clock()
-    _check_divergence(outw["F"], loads, t_s, settings)
-    capped = int((out_passes > ACTIVE_SET_MAX_ITERATIONS).sum())
+    timings = {"factorize": t_factor - t_start, "setup": t_schur - t_factor,
+               "integrate": t_end - t_schur}
+    return raw_response(c, rec, out, settings, infra.n_dofs + train.n_dofs, fac.bandwidth, timings)
+
+
+def _outputs(nt: int, n_rec: int, nq: int, nw: int, nh: int, batch: tuple = ()) -> tuple:
+    """Output arrays of the kernels: u, v, a (nt, n_rec); q, q̇, q̈ (nt, nq); z, ż, z̈, F (nt, nw);
+    support force and state (nt, nh); active-set passes (nt,) — each with leading ``batch`` axes."""
+    b = tuple(batch)
+    return (*(np.empty(b + (nt, n_rec)) for _ in range(3)), *(np.empty(b + (nt, nq)) for _ in range(3)),
+            *(np.empty(b + (nt, nw)) for _ in range(4)), np.zeros(b + (nt, nh)),
+            np.zeros(b + (nt, nh), bool), np.zeros(b + (nt,), np.int64))
+
+
+def raw_response(c: CrossingArrays, rec: np.ndarray, out: tuple, settings: SolverSettings,
+                 n_dofs: int, bandwidth: int, timings: dict) -> RawResponse:
+    """Check a finished crossing for divergence and wrap its outputs (sliced to its steps)."""
+    nt = len(c.t_s)
+    u, v, a, q, qd, qdd, z, zd, zdd, F, hforce, hclosed, passes = (x[:nt] for x in out)
+    _check_divergence(F, c.loads, c.t_s, settings)
+    capped = int((passes > ACTIVE_SET_MAX_ITERATIONS).sum())
     if capped:
         log.warning("hanging sleepers: the contact iteration hit its cap of %d passes in %d steps",
                     ACTIVE_SET_MAX_ITERATIONS, capped)
-    timings = {"setup": t_setup - t_start, "factorize": t_factor - t_setup,
-               "schur": t_schur - t_factor, "integrate": t_end - t_schur}
-    log.info("crossing: %d steps, %d DOFs, kd=%d, %s", nt, infra.n_dofs + train.n_dofs, fac.bandwidth,
-             ", ".join(f"{k} {v * 1e3:.1f} ms" for k, v in timings.items()))
+    log.info("crossing: %d steps, %d DOFs, kd=%d, %s", nt, n_dofs, bandwidth,
+             ", ".join(f"{k} {t * 1e3:.1f} ms" for k, t in timings.items()))
     return RawResponse(
-        t_s=t_s, x_front_m=x_front, wheels=wheels, record_dofs=rec,
-        u=out["u"], v=out["v"], a=out["a"], q=outq["q"], qd=outq["qd"], qdd=outq["qdd"],
-        wheel_disp_m=outw["z"], wheel_vel_m_s=outw["zd"], wheel_accel_m_s2=outw["zdd"],
-        contact_force_N=outw["F"], static_wheel_load_N=loads, dt_s=dt,
-        support_force_N=out_hforce, support_closed=out_hclosed, active_set_passes=out_passes,
-        n_dofs=infra.n_dofs + train.n_dofs, bandwidth=fac.bandwidth, timings_s=timings,
+        t_s=c.t_s, x_front_m=c.x_front_m, wheels=c.wheels, record_dofs=rec,
+        u=u, v=v, a=a, q=q, qd=qd, qdd=qdd, wheel_disp_m=z, wheel_vel_m_s=zd, wheel_accel_m_s2=zdd,
+        contact_force_N=F, static_wheel_load_N=c.loads, dt_s=c.t_s[1] - c.t_s[0],
+        support_force_N=hforce, support_closed=hclosed, active_set_passes=passes,
+        n_dofs=n_dofs, bandwidth=bandwidth, timings_s=timings,
     )
-
 
 
 class SolverDivergenceError(RuntimeError):

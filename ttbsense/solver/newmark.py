@@ -53,24 +53,29 @@ def ttb2d_end_time(travel_m: float, speed_m_s: float, tol_s: float = 1e-6) -> fl
 
 def time_grid(travel_m: float, speed_m_s: float, max_frequency_hz: float,
               dt_s: float | None = None, ttb2d_compat: bool = False) -> np.ndarray:
-    """Times of the crossing: n = ceil(2·f_max·T) + 1 equal steps over T = travel/speed.
+    """Times of the crossing, t_n = n·Δt, n = 0 … ceil(T/Δt), T = travel/speed.
 
-    With ``dt_s`` given, it must resolve f_max (Δt ≤ 1/(2·f_max)); the step is then T/ceil(T/Δt).
-    ``ttb2d_compat`` takes T from TTB-2D's bisection (e.g. 3.9599995613 s instead of 3.96 s).
+    Δt = ``dt_s`` if given (it must resolve f_max: Δt ≤ 1/(2·f_max)), else exactly 1/(2·f_max);
+    the last step passes T by less than one step. Δt does not depend on the speed, so crossings
+    of one infrastructure at different speeds share one factorised effective matrix.
+    ``ttb2d_compat`` follows TTB-2D instead: ceil(2·f_max·T) equal steps over T from its
+    bisection (e.g. 3.9599995613 s instead of 3.96 s).
     """
     if not (speed_m_s > 0 and math.isfinite(speed_m_s)):
         raise ScenarioError(f"train.speed: got {speed_m_s} m/s; allowed: > 0")
     if not max_frequency_hz > 0:
         raise ScenarioError(f"solver.max_frequency_hz: got {max_frequency_hz}; allowed: > 0")
-    duration = ttb2d_end_time(travel_m, speed_m_s) if ttb2d_compat else travel_m / speed_m_s
-    if dt_s is None:
-        steps = math.ceil(2 * max_frequency_hz * duration - 1e-9)
-    else:
-        limit = 1 / (2 * max_frequency_hz)
-        if not (0 < dt_s <= limit * (1 + 1e-9)):
-            raise ScenarioError(
-                f"solver.dt_s: got {dt_s} s; allowed: 0 < dt_s <= {limit:.6g} s, the Nyquist step "
-                f"of solver.max_frequency_hz = {max_frequency_hz} Hz (raise dt_s only with a lower "
-                "max_frequency_hz)")
-        steps = math.ceil(duration / dt_s - 1e-9)
-    return np.linspace(0.0, duration, max(steps, 1) + 1)
+    limit = 1 / (2 * max_frequency_hz)
+    if dt_s is not None and not (0 < dt_s <= limit * (1 + 1e-9)):
+        raise ScenarioError(
+            f"solver.dt_s: got {dt_s} s; allowed: 0 < dt_s <= {limit:.6g} s, the Nyquist step "
+            f"of solver.max_frequency_hz = {max_frequency_hz} Hz (raise dt_s only with a lower "
+            "max_frequency_hz)")
+    if ttb2d_compat:
+        duration = ttb2d_end_time(travel_m, speed_m_s)
+        steps = math.ceil(2 * max_frequency_hz * duration - 1e-9) if dt_s is None else \
+            math.ceil(duration / dt_s - 1e-9)
+        return np.linspace(0.0, duration, max(steps, 1) + 1)
+    dt = limit if dt_s is None else dt_s
+    steps = max(math.ceil(travel_m / speed_m_s / dt - 1e-9), 1)
+    return dt * np.arange(steps + 1)
