@@ -1,0 +1,75 @@
+"""Worked example (d): generate a small labelled dataset and load it.
+
+Runs the recipe ``datasets/smoke.toml`` (6 solves of a 12 m bridge, healthy or with a 20 % EI
+loss, drive-by and bridge sensors, 2 noise draws each: 12 crossings) into ``OUT/smoke``, then
+loads it three ways: with polars (lazy scan of the signal shards), with ttbsense's own reader and,
+if it is installed, with Hugging Face ``datasets``.
+
+    python scenarios/examples/smoke_dataset.py out/example_d [--fast]
+
+The recipe is already small; ``--fast`` only skips the Rerun recordings. A second run resumes
+the finished campaign from its manifest and solves nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import os
+import sys
+from pathlib import Path
+
+RECIPE = Path(__file__).resolve().parents[2] / "datasets" / "smoke.toml"
+
+
+def run(out: Path, fast: bool = False) -> dict:
+    import numpy as np
+    import polars as pl
+
+    from ttbsense import generate, load_recipe, open_dataset
+
+    root = out / "smoke"
+    stats = generate(load_recipe(RECIPE), root, workers=1, progress=False,
+                     recordings=0 if fast else 2)
+    print(f"generated {stats['splits']} crossings from {stats['solves']} solves into {root}")
+
+    # polars: one row per crossing, labels beside fixed-size float32 arrays
+    frame = pl.scan_parquet(str(root / "data" / "*.parquet"))
+    damaged = frame.filter(pl.col("damaged")).select("crossing_id", "damage_location_m",
+                                                     "damage_severity", "strain_L2").collect()
+    strain = np.stack(damaged["strain_L2"].to_list()) if damaged.height else np.zeros((0, 0))
+    print(f"polars: {damaged.height} damaged crossings, strain_L2 {strain.shape} [m/m]")
+    everything = frame.collect()
+
+    # ttbsense's reader: labels, sensor table and signals as numpy arrays
+    ds = open_dataset(root)
+    signals = ds.signals(["bridge_acc_L2", "axle_box_acc_w1"], split="train")
+    print("ttbsense: " + ", ".join(f"{k} {v.shape}" for k, v in signals.items())
+          + f"; sensors {ds.sensors()['sensor_id'].to_pylist()}")
+
+    # Hugging Face datasets (optional): the splits from the file names, the card's configs
+    hf = None
+    if importlib.util.find_spec("datasets") is not None:
+        import datasets
+
+        datasets.disable_progress_bars()
+        hf = datasets.load_dataset("parquet", data_dir=str(root / "data"),
+                                   cache_dir=str(out / "hf_cache"))
+        print("datasets: " + ", ".join(f"{k} {v.num_rows} rows" for k, v in hf.items()))
+    else:
+        print("datasets: not installed (pip install datasets)")
+    return {"root": root, "stats": stats, "frame": everything, "damaged": damaged,
+            "signals": signals, "hf": hf}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("out", type=Path, help="output folder")
+    parser.add_argument("--fast", action="store_true", help="fast settings (also TTBSENSE_FAST=1)")
+    args = parser.parse_args(argv)
+    run(args.out, fast=args.fast or os.environ.get("TTBSENSE_FAST") == "1")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
