@@ -442,7 +442,7 @@ _DOC: dict[str, dict] = {
     "solver.contact": _d('Wheel–rail contact: "bonded" (TTB-2D: the wheel follows the rail) or '
                          '"hertz" (the wheels are DOFs meeting the rail through F = C_H·⟨δ⟩₊^{3/2} '
                          "and can separate). Hertz needs `interaction = true` and "
-                         "`ttb2d_compat = false`; not yet with hanging sleepers.",
+                         "`ttb2d_compat = false`.",
                          "TTB-2D (bonded); ZhaiChen (hertz)", "hertz"),
     "solver.hertz_coefficient_N_m1_5": _d("Hertz coefficient C_H; absent: the Zhai/Chen formula from "
                                           "`wheel_radius_m`.", "ZhaiChen", 9.0e10, allowed="> 0"),
