@@ -435,13 +435,12 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
     return raw_response(c, rec, out, settings, infra.n_dofs + train.n_dofs, fac.bandwidth, timings)
 
 
-def _outputs(nt: int, n_rec: int, nq: int, nw: int, nh: int, batch: tuple = ()) -> tuple:
-    """Output arrays of the kernels: u, v, a (nt, n_rec); q, q̇, q̈ (nt, nq); z, ż, z̈, F (nt, nw);
-    support force and state (nt, nh); active-set passes (nt,) — each with leading ``batch`` axes."""
-    b = tuple(batch)
-    return (*(np.empty(b + (nt, n_rec)) for _ in range(3)), *(np.empty(b + (nt, nq)) for _ in range(3)),
-            *(np.empty(b + (nt, nw)) for _ in range(4)), np.zeros(b + (nt, nh)),
-            np.zeros(b + (nt, nh), bool), np.zeros(b + (nt,), np.int64))
+def _outputs(nt: int, n_rec: int, nq: int, nw: int, nh: int) -> tuple:
+    """Output arrays of the kernel: u, v, a (nt, n_rec); q, q̇, q̈ (nt, nq); z, ż, z̈, F (nt, nw);
+    support force and state (nt, nh); active-set passes (nt,)."""
+    return (*(np.empty((nt, n_rec)) for _ in range(3)), *(np.empty((nt, nq)) for _ in range(3)),
+            *(np.empty((nt, nw)) for _ in range(4)), np.zeros((nt, nh)), np.zeros((nt, nh), bool),
+            np.zeros(nt, np.int64))
 
 
 def raw_response(c: CrossingArrays, rec: np.ndarray, out: tuple, settings: SolverSettings,
