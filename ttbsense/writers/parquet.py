@@ -77,16 +77,19 @@ def sensors_table(specs, n_samples: dict[str, int]) -> pa.Table:
 
 def crossings_table(crossings: list[Crossing]) -> pa.Table:
     rows = []
+    described = {}                      # noise realisations of one solve share its scenario
     for c in crossings:
         r = c.result
         sc = r.scenario
+        if id(sc) not in described:
+            described[id(sc)] = (sc, {"scenario_hash": sc.digest(), "scenario_toml": sc.to_toml() or "",
+                                      "scenario_json": json.dumps(_jsonable(sc.to_dict())),
+                                      "solver_json": json.dumps(dataclasses.asdict(sc.solver))})
         obs_seed = r.observations[0].seed if r.observations else None
         rows.append({
             "crossing_id": c.crossing_id, "split": c.split,
             **r.labels(),
-            "sensor_seed": obs_seed, "scenario_hash": sc.digest(),
-            "scenario_toml": sc.to_toml() or "", "scenario_json": json.dumps(_jsonable(sc.to_dict())),
-            "solver_json": json.dumps(dataclasses.asdict(sc.solver)), "dt_s": r.dt_s,
+            "sensor_seed": obs_seed, **described[id(sc)][1], "dt_s": r.dt_s,
             "n_steps": r.n_steps, "contact_lost": r.contact_lost, "ttbsense_version": __version__,
         })
     return _settle_types(pa.Table.from_pylist(rows))
