@@ -189,3 +189,21 @@ def test_zero_phase_filter_equals_scipy_sosfiltfilt():
     np.testing.assert_array_equal(zero_phase(sos, x), signal.sosfiltfilt(sos, x, axis=1))
     short = x[:, :20]                                     # shorter than the default padding
     np.testing.assert_array_equal(zero_phase(sos, short), signal.sosfiltfilt(sos, short, axis=1, padlen=19))
+
+
+def test_resampling_reads_samples_directly_when_the_rate_divides_the_solver_rate():
+    from scipy.interpolate import make_interp_spline
+
+    from ttbsense.sensors.chain import anti_alias_filter, resample, zero_phase
+
+    t = 1e-3 * np.arange(3001)
+    x = np.vstack([np.sin(2 * np.pi * 3 * t), np.cos(2 * np.pi * 7 * t)])
+    sos = anti_alias_filter(1000.0, 200.0)
+    at = resample(t, x, sos)
+    nominal = np.arange(601) / 200.0
+    spline = make_interp_spline(t, zero_phase(sos, x).T, k=3)(nominal)
+    direct = at(nominal, 200.0)                                  # every 5th solver sample
+    assert direct.shape == spline.shape == (601, 2)
+    np.testing.assert_allclose(direct, spline, rtol=0, atol=1e-12)
+    off = nominal[:-1] + 1e-4                                    # off the grid: the spline
+    np.testing.assert_allclose(at(off), make_interp_spline(t, zero_phase(sos, x).T, k=3)(off), atol=1e-15)

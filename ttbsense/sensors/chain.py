@@ -91,9 +91,23 @@ def zero_phase(sos: np.ndarray, X: np.ndarray) -> np.ndarray:
 
 
 def resample(t_s: np.ndarray, X: np.ndarray, sos: np.ndarray):
-    """Anti-alias (zero phase) the rows of X (m, nt) and return a cubic spline of them in time."""
+    """Anti-alias (zero phase) the rows of X (m, nt) on the uniform solver times ``t_s``; returns
+    ``at(times) -> (len(times), m)``: a cubic spline through the filtered samples, read directly
+    (no spline) at the sensor's nominal times t₀ + i/rate when the rate divides the solver rate."""
     Y = zero_phase(sos, X) if len(sos) else X
-    return make_interp_spline(t_s, Y.T, k=3)
+    spline = []
+
+    def at(times: np.ndarray, rate_hz: float | None = None) -> np.ndarray:
+        if rate_hz is not None:
+            stride = (t_s[-1] - t_s[0]) / (len(t_s) - 1) * rate_hz
+            k = round(1 / stride)
+            if abs(k * stride - 1) < 1e-9 and (len(times) - 1) * k < len(t_s):
+                return Y[:, : (len(times) - 1) * k + 1: k].T
+        if not spline:
+            spline.append(make_interp_spline(t_s, Y.T, k=3))
+        return spline[0](times)
+
+    return at
 
 
 def add_noise(x: np.ndarray, spec: SensorSpec, rng: np.random.Generator) -> np.ndarray:
@@ -173,7 +187,7 @@ def measure_realisations(specs, t_s: np.ndarray, cleans, seeds) -> list[tuple[Ob
                 rng = np.random.default_rng(sensor_seed(seed, spec.id))
                 nominal, actual = _sample_times(spec, t_s, rng)
                 if len(nominal) not in sampled:
-                    sampled[len(nominal)] = spline(nominal)
+                    sampled[len(nominal)] = spline(nominal, rate)
                 values = sampled[len(nominal)]
                 ideal = values[:, clean_row[j]]
                 col = banded_row.get(j, clean_row[j])
