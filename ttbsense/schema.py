@@ -426,7 +426,8 @@ _DOC: dict[str, dict] = {
                              "forces (the static wheel loads), vehicles not coupled.",
                              "TTB-2D: Calc.Options.VBI", False),
     "solver.max_frequency_hz": _d("Highest frequency to resolve; it sets the time step "
-                                  "Δt ≈ 1/(2·f_max) unless `dt_s` is given.",
+                                  "Δt = 1/(2·f_max), the same at every speed, unless "
+                                  "`dt_s` is given (ttb2d_compat: TTB-2D's grid).",
                                   "TTB-2D: Calc.Solver.max_accurate_frq", 250.0, allowed="> 0"),
     "solver.dt_s": _d("Time step; it must resolve `max_frequency_hz`. Absent: from "
                       "`max_frequency_hz`.", "ttbsense", 5e-4,
