@@ -271,12 +271,27 @@ def _task(recipe: Recipe, i: int, point: dict, state: dict, damage: list, hangin
     return Task(i, tuple(range(i * k, (i + 1) * k)), (split,) * k, data, seeds)
 
 
+# Cost model of a solve on one core (measured with tests/benchmarks/bench_campaign.py on the
+# 2-core development machine): time stepping per DOF and step, the rest of a crossing (wheel
+# kinematics, static state, post-processing, sensors, Parquet), and a bridge state's shared
+# model, factorisation and influence lines.
+SECONDS_PER_DOF_STEP = 1.9e-8
+SECONDS_PER_SOLVE = 0.07
+SECONDS_PER_STATE = 0.09
+
+
+def estimated_dofs(layout) -> int:
+    """Infrastructure DOFs of a layout (rail and bridge w, θ per node, two per sleeper), ±5 %."""
+    return 2 * (layout.rail_elements + 1) + 2 * layout.n_sleepers + 2 * (layout.bridge_elements + 1)
+
+
 def validate(recipe: Recipe, tasks: list[Task]) -> dict:
     """Build every scenario before any work; samples per sensor, time and size estimates."""
     from .simulation import layout_of
     from .solver.newmark import time_grid
 
     samples = 0
+    cpu_s = SECONDS_PER_STATE * -(-len(tasks) // recipe.trains_per_state)
     n_samples: dict[str, int] = {}
     for t in tasks:
         try:
@@ -284,14 +299,15 @@ def validate(recipe: Recipe, tasks: list[Task]) -> dict:
         except ScenarioError as err:
             raise ScenarioError(f"recipe {recipe.name!r}, crossing {t.solve}: {err}") from None
         sol = sc.solver
-        duration = time_grid(layout_of(sc).travel_m, sc.speed_m_s, sol.max_frequency_hz, sol.dt_s,
-                             sol.ttb2d_compat)[-1]
+        layout = layout_of(sc)
+        t_s = time_grid(layout.travel_m, sc.speed_m_s, sol.max_frequency_hz, sol.dt_s, sol.ttb2d_compat)
+        cpu_s += SECONDS_PER_SOLVE + SECONDS_PER_DOF_STEP * len(t_s) * estimated_dofs(layout)
         for s in sc.sensors:
-            k = int(math.floor(duration * s.rate_hz + 1e-9)) + 1
+            k = int(math.floor(t_s[-1] * s.rate_hz + 1e-9)) + 1
             n_samples[s.id] = max(n_samples.get(s.id, 0), k)
             samples += k * len(t.crossing_ids)
     n = sum(len(t.crossing_ids) for t in tasks)
-    return {"solves": len(tasks), "crossings": n, "estimated_cpu_s": 0.4 * len(tasks),
+    return {"solves": len(tasks), "crossings": n, "estimated_cpu_s": cpu_s,
             "estimated_bytes": 8 * samples, "n_samples": n_samples}
 
 
