@@ -23,7 +23,8 @@ import scipy.sparse.linalg as spla
 
 from ..vehicle import GRAVITY_M_S2, static_wheel_loads_N
 from .banded import band_solve, band_solve_multi
-from .kernels import ACTIVE_SET_MAX_ITERATIONS, _advance, _dot4, _matvec, _predict, _record_supports
+from .kernels import (ACTIVE_SET_MAX_ITERATIONS, _advance, _dot4, _matvec, _predict, _record_supports,
+                      _resolve, _step_arrays)
 
 log = logging.getLogger(__name__)
 
@@ -178,29 +179,11 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
     support active set hit its cap."""
     nt, nw, _ = dofs.shape
     n = u.shape[0]
-    nq = q.shape[0]
     nh = h_dofs.shape[0]
-    v = np.zeros(n)
-    a = np.zeros(n)
-    qd = np.zeros(nq)
-    qdd = np.zeros(nq)
-    K = (m_band.shape[0] - 1) // 2
-    Ah_pad = np.zeros(n + 2 * K)
-    Bh_pad = np.zeros(n + 2 * K)
-    Ah = Ah_pad[K:K + n]
-    Bh = Bh_pad[K:K + n]
-    rhs = np.zeros(n)
-    y = np.zeros(n)
-    work = np.zeros(n)
-    Aq = np.zeros(nq)
-    Bq = np.zeros(nq)
-    fq = np.zeros(nq)
-    tmp = np.zeros(nq)
-    zq = np.zeros(nq)
+    (v, a, qd, qdd, Ah_pad, Bh_pad, Ah, Bh, rhs, y, work, Aq, Bq, fq, tmp, zq, t,
+     beta) = _step_arrays(n, q.shape[0], nh, m_band.shape[0])
     delta0 = np.zeros(nw)
     Cmat = np.zeros((nw, nw))
-    t = np.zeros(nh)
-    beta = np.zeros(nh)
     capped = 0
     for step in range(nt):
         if step > 0:
@@ -240,16 +223,8 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
                         for j in range(n):
                             y[j] += ck * zk[j]
             else:
-                for i in range(nw):
-                    d = dofs[step, i]
-                    for b in range(4):
-                        rhs[d[b]] -= N0[step, i, b] * F[i]
-                for k in range(nh):
-                    rhs[h_dofs[k, 0]] += beta[k] - t[k]
-                    rhs[h_dofs[k, 1]] -= beta[k] - t[k]
-                for i in range(n):
-                    y[i] = rhs[i]
-                band_solve(rows, cols, inv_diag, y, work)
+                _resolve(step, rhs, y, work, rows, cols, inv_diag, F, t, beta, dofs, N0, h_dofs,
+                         True)
             for i in range(nw):
                 fq[wheel_index[i]] += F[i]
             _matvec(veh_ainv, fq, tmp)

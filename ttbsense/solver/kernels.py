@@ -311,6 +311,23 @@ def _z_correct(step, y, s, t, beta, dofs, N0, z_rows, z_index, zh, coupled):
 
 
 @numba.njit(cache=True)
+def _resolve(step, rhs, y, work, rows, cols, inv_diag, s, t, beta, dofs, N0, h_dofs, coupled):
+    """y = A₀⁻¹(rhs − Σ_i s_i·N_i + Σ_k (β_k − t_k)·h_k): the second solve of a step where the
+    A₀⁻¹ columns are not stored (rhs is updated in place; wheel terms only if ``coupled``)."""
+    if coupled:
+        for i in range(dofs.shape[1]):
+            d = dofs[step, i]
+            for b in range(4):
+                rhs[d[b]] -= N0[step, i, b] * s[i]
+    for k in range(h_dofs.shape[0]):
+        rhs[h_dofs[k, 0]] += beta[k] - t[k]
+        rhs[h_dofs[k, 1]] -= beta[k] - t[k]
+    for i in range(y.shape[0]):
+        y[i] = rhs[i]
+    band_solve(rows, cols, inv_diag, y, work)
+
+
+@numba.njit(cache=True)
 def _vehicle_solve(step, y, fq, E, dofs, wheel_map, veh_ainv, q_new, coupled):
     """New vehicle displacements q_new = A_v⁻¹(f_q + Σ b_i E_iᵀu)."""
     if coupled:
@@ -319,6 +336,22 @@ def _vehicle_solve(step, y, fq, E, dofs, wheel_map, veh_ainv, q_new, coupled):
             for c in range(fq.shape[0]):
                 fq[c] += wheel_map[i, c] * eu
     _matvec(veh_ainv, fq, q_new)
+
+
+@numba.njit(cache=True)
+def _step_arrays(n, nq, nh, band_rows):
+    """Zeroed state and work vectors of a time loop (n infrastructure DOFs, nq vehicle DOFs,
+    nh unilateral supports, ``band_rows`` = 2K + 1 diagonals of the M and C bands):
+    v, a (infrastructure velocity and acceleration), q̇, q̈; the predictors Â, B̂ padded by K
+    zeros at both ends for `_band_matvec` and their unpadded views; rhs, y, work (n);
+    Aq, Bq, fq, tmp, zq (nq); t, β (nh: support unknowns and loads)."""
+    K = (band_rows - 1) // 2
+    Ah_pad = np.zeros(n + 2 * K)
+    Bh_pad = np.zeros(n + 2 * K)
+    return (np.zeros(n), np.zeros(n), np.zeros(nq), np.zeros(nq), Ah_pad, Bh_pad,
+            Ah_pad[K:K + n], Bh_pad[K:K + n], np.zeros(n), np.zeros(n), np.zeros(n),
+            np.zeros(nq), np.zeros(nq), np.zeros(nq), np.zeros(nq), np.zeros(nq),
+            np.zeros(nh), np.zeros(nh))
 
 
 @numba.njit(cache=True)
@@ -338,28 +371,10 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
     a0, a1, a2, a3, a4, a5 = nm[0], nm[1], nm[2], nm[3], nm[4], nm[5]
     nt, nw, _ = dofs.shape
     n = u.shape[0]
-    nq = q.shape[0]
-    v = np.zeros(n)
-    a = np.zeros(n)
-    qd = np.zeros(nq)
-    qdd = np.zeros(nq)
-    K = (m_band.shape[0] - 1) // 2
-    Ah_pad = np.zeros(n + 2 * K)
-    Bh_pad = np.zeros(n + 2 * K)
-    Ah = Ah_pad[K:K + n]
-    Bh = Bh_pad[K:K + n]
-    rhs = np.zeros(n)
-    y = np.zeros(n)
-    work = np.zeros(n)
-    Aq = np.zeros(nq)
-    Bq = np.zeros(nq)
-    fq = np.zeros(nq)
-    tmp = np.zeros(nq)
-    zq = np.zeros(nq)
-    s = np.zeros(nw)
     nh = h_dofs.shape[0]
-    t = np.zeros(nh)
-    beta = np.zeros(nh)
+    (v, a, qd, qdd, Ah_pad, Bh_pad, Ah, Bh, rhs, y, work, Aq, Bq, fq, tmp, zq, t,
+     beta) = _step_arrays(n, q.shape[0], nh, m_band.shape[0])
+    s = np.zeros(nw)
     _record(0, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
             dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp, wheel_map,
             coupled, static_load, out_z, out_zd, out_zdd, out_force)
@@ -384,17 +399,8 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
             if use_z:
                 _z_correct(step, y, s, t, beta, dofs, N0, z_rows, z_index, zh, coupled)
             else:
-                if coupled:
-                    for i in range(nw):
-                        d = dofs[step, i]
-                        for b in range(4):
-                            rhs[d[b]] -= N0[step, i, b] * s[i]
-                for k in range(nh):
-                    rhs[h_dofs[k, 0]] += beta[k] - t[k]
-                    rhs[h_dofs[k, 1]] -= beta[k] - t[k]
-                for i in range(n):
-                    y[i] = rhs[i]
-                band_solve(rows, cols, inv_diag, y, work)
+                _resolve(step, rhs, y, work, rows, cols, inv_diag, s, t, beta, dofs, N0, h_dofs,
+                         coupled)
         _vehicle_solve(step, y, fq, E, dofs, wheel_map, veh_ainv, tmp, coupled)
         _advance(nm, y, u, v, a, Ah, Bh, tmp, q, qd, qdd, Aq, Bq)
         _record(step, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
