@@ -172,3 +172,26 @@ def test_crossings_of_one_state_reuse_the_model_and_equal_separate_runs():
         np.testing.assert_array_equal(a.bridge.accel_m_s2, b.bridge.accel_m_s2)
         np.testing.assert_array_equal(a.bridge.static_bending_moment_Nm, b.bridge.static_bending_moment_Nm)
         np.testing.assert_array_equal(a.vehicles[0].contact_force_N, b.vehicles[0].contact_force_N)
+
+
+def test_campaign_writes_to_a_non_local_filesystem_and_reads_back(serial):
+    """An fsspec in-memory filesystem seen through pyarrow stands in for an object store: the
+    campaign writes no local files, the data equal the local run's and the reader opens it."""
+    fsspec = pytest.importorskip("fsspec")
+    from pyarrow.fs import FSSpecHandler, PyFileSystem
+
+    memory = fsspec.filesystem("memory")
+    fs = PyFileSystem(FSSpecHandler(memory))
+    root = (fs, "/bucket/smoke")
+    generate(load_recipe(SMOKE), root, workers=1, progress=False, recordings=1)
+    names = sorted(p for p in memory.find("/bucket/smoke"))
+    assert "/bucket/smoke/manifest.parquet" in names and "/bucket/smoke/README.md" in names
+    assert "/bucket/smoke/recordings/crossing-00000.rrd" in names
+    assert not [n for n in names if n.endswith(".tmp")]                   # staged, then moved
+    remote = {n.rsplit("/", 1)[1]: memory.cat_file(n) for n in names if "/data/" in n}
+    assert remote == data_bytes(serial)
+    d = open_dataset(root)
+    assert d.crossings().num_rows == 12 and d.card["splits"] == open_dataset(serial).card["splits"]
+    np.testing.assert_array_equal(d.signals(["bridge_acc_L2"])["bridge_acc_L2"],
+                                  open_dataset(serial).signals(["bridge_acc_L2"])["bridge_acc_L2"])
+    memory.rm("/bucket", recursive=True)

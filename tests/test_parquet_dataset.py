@@ -133,3 +133,17 @@ def test_full_field_export(tmp_path):
     u = t["bridge_disp_m"].combine_chunks().flatten().to_numpy().reshape(t.num_rows, -1)
     np.testing.assert_allclose(u, r.bridge.disp_m.T.astype(np.float32))
     assert json.loads(t.schema.metadata[b"ttbsense.bridge_x_m"]) == r.bridge.x_m.tolist()
+
+
+def test_a_uri_root_goes_through_the_pyarrow_filesystem(tmp_path, root):
+    from ttbsense.storage import Store
+
+    uri = (tmp_path / "via uri").as_uri()                       # file:///…, the from_uri branch
+    assert not Store(uri).is_local
+    write_dataset(uri, crossings(), name="short test set", shard_size=1)
+    files = sorted(p.relative_to(tmp_path / "via uri").as_posix() for p in (tmp_path / "via uri").rglob("*"))
+    assert files == sorted(p.relative_to(root).as_posix() for p in root.rglob("*"))   # no .tmp left
+    a, b = open_dataset(uri), open_dataset(root)
+    assert a.card == b.card
+    np.testing.assert_array_equal(a.signals(["bridge_acc_L2"])["bridge_acc_L2"], b.signals(["bridge_acc_L2"])["bridge_acc_L2"])
+    assert a.polars().collect().height == 3

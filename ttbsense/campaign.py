@@ -35,7 +35,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .atomic import atomic_path
+from .storage import Store
 from .errors import ScenarioError, check_keys, require, unknown_name
 from .scenario import Scenario
 from .writers.parquet import (Crossing, _write, crossings_table, dataset_card, signals_table,
@@ -106,7 +106,7 @@ class Task:
     splits: tuple[str, ...]
     scenario: dict
     sensor_seeds: tuple[int, ...]
-    recording: str | None = None        # write this crossing's .rrd here (first realisation)
+    recording: tuple | None = None      # (store root, relative path) of this solve's .rrd
 
 
 @dataclass(frozen=True)
@@ -341,8 +341,10 @@ def run_task(task: Task, runner=None):
         if task.recording:
             from .writers.rerun import write_recording
 
-            write_recording(dataclasses.replace(r, observations=draws[0]), task.recording,
-                            recording_id=f"crossing-{task.crossing_ids[0]:05d}")
+            root, rel = task.recording
+            with Store(root).writing(rel) as tmp:
+                write_recording(dataclasses.replace(r, observations=draws[0]), tmp,
+                                recording_id=f"crossing-{task.crossing_ids[0]:05d}")
         labels = r.labels()
         return [Crossing(cid, split, LiteResult(sc, obs, labels, r.dt_s, r.n_steps, r.contact_lost))
                 for cid, split, obs in zip(task.crossing_ids, task.splits, draws)]
@@ -394,33 +396,33 @@ def _gather(results):
 MANIFEST = "manifest.parquet"
 
 
-def _read_manifest(root: Path) -> dict[int, dict]:
-    path = root / MANIFEST
-    if not path.is_file():
+def _read_manifest(store: Store) -> dict[int, dict]:
+    if not store.exists(MANIFEST):
         return {}
-    return {r["solve"]: r for r in pq.read_table(path).to_pylist()}
+    return {r["solve"]: r for r in store.read_table(MANIFEST).to_pylist()}
 
 
-def _write_manifest(root: Path, rows: dict[int, dict]) -> None:
-    with atomic_path(root / MANIFEST) as tmp:
+def _write_manifest(store: Store, rows: dict[int, dict]) -> None:
+    with store.writing(MANIFEST) as tmp:
         pq.write_table(pa.Table.from_pylist([rows[k] for k in sorted(rows)]), tmp)
 
 
-def generate(recipe: Recipe, root: str | Path, *, workers: int = 1, scheduler: str | None = None,
+def generate(recipe: Recipe, root, *, workers: int = 1, scheduler: str | None = None,
              progress: bool = True, recordings: int = 0) -> dict:
-    """Run (or resume) a campaign into ``root``; returns a summary.
+    """Run (or resume) a campaign into ``root`` (a local folder, a URI pyarrow understands such
+    as ``s3://bucket/prefix``, or a (pyarrow filesystem, path) pair); returns a summary.
 
     ``recordings``: write Rerun recordings of the first that many solves to ``root/recordings``.
     """
     from tqdm import tqdm
 
-    root = Path(root)
+    store = Store(root)
     tasks = plan(recipe)
-    tasks = [dataclasses.replace(t, recording=str(root / "recordings" / f"crossing-{t.crossing_ids[0]:05d}.rrd"))
+    tasks = [dataclasses.replace(t, recording=(store.spec, f"recordings/crossing-{t.crossing_ids[0]:05d}.rrd"))
              if t.solve < recordings else t for t in tasks]
     info = validate(recipe, tasks)
     log.info("recipe %s: %d solves, %d crossings", recipe.name, info["solves"], info["crossings"])
-    manifest = _read_manifest(root)
+    manifest = _read_manifest(store)
     shards = [tasks[i:i + recipe.shard_size] for i in range(0, len(tasks), recipe.shard_size)]
     specs = Scenario.from_dict(tasks[0].scenario).sensors
     n_samples = info["n_samples"]
@@ -432,7 +434,7 @@ def generate(recipe: Recipe, root: str | Path, *, workers: int = 1, scheduler: s
         for index, shard in enumerate(shards):
             name = f"shard-{index:05d}"
             if all(manifest.get(t.solve, {}).get("shard") == name for t in shard) and (
-                    (root / "parts" / f"signals-{index:05d}.parquet").is_file()
+                    store.exists(f"parts/signals-{index:05d}.parquet")
                     or all(manifest[t.solve]["status"] == "failed" for t in shard)):
                 bar.update(len(shard))
                 continue
@@ -451,29 +453,29 @@ def generate(recipe: Recipe, root: str | Path, *, workers: int = 1, scheduler: s
                 bar.update(1)
             if done:
                 labels = crossings_table(done)
-                _write(signals_table(done, specs, n_samples, labels),
-                       root / "parts" / f"signals-{index:05d}.parquet", card, _lists(specs))
-                _write(labels, root / "parts" / f"labels-{index:05d}.parquet", card)
-            _write_manifest(root, manifest)
+                _write(signals_table(done, specs, n_samples, labels), store,
+                       f"parts/signals-{index:05d}.parquet", card, _lists(specs))
+                _write(labels, store, f"parts/labels-{index:05d}.parquet", card)
+            _write_manifest(store, manifest)
     finally:
         bar.close()
         if closer is not None:
             (closer.shutdown if hasattr(closer, "shutdown") else closer.close)()
-    return _finish(recipe, root, specs, n_samples, manifest, time.perf_counter() - start)
+    return _finish(recipe, store, specs, n_samples, manifest, time.perf_counter() - start)
 
 
 def _lists(specs) -> list[str]:
     return [c for s in specs for c in (s.id, f"{s.id}_clean")]
 
 
-def _finish(recipe: Recipe, root: Path, specs, n_samples, manifest, seconds: float) -> dict:
+def _finish(recipe: Recipe, store: Store, specs, n_samples, manifest, seconds: float) -> dict:
     """Regroup the finished parts into data/{split}-… shards and write the metadata files."""
-    def concat(pattern):
-        files = sorted((root / "parts").glob(pattern))
-        return pa.concat_tables([pq.read_table(p).replace_schema_metadata(None) for p in files],
+    def concat(prefix):
+        files = [f for f in store.list("parts") if f.startswith(f"parts/{prefix}-")]
+        return pa.concat_tables([store.read_table(f).replace_schema_metadata(None) for f in files],
                                 promote_options="permissive").sort_by("crossing_id") if files else None
 
-    signals, labels = concat("signals-*.parquet"), concat("labels-*.parquet")
+    signals, labels = concat("signals"), concat("labels")
     splits = {}
     if signals is not None:
         for split in sorted(set(signals["split"].to_pylist())):
@@ -484,9 +486,9 @@ def _finish(recipe: Recipe, root: Path, specs, n_samples, manifest, seconds: flo
         for split, rows in splits.items():
             n_files = -(-rows.num_rows // rows_per_file)
             for i in range(n_files):
-                _write(rows.slice(i * rows_per_file, rows_per_file),
-                       root / "data" / f"{split}-{i:05d}-of-{n_files:05d}.parquet", card, _lists(specs))
-        write_metadata(root, labels, specs, n_samples, card)
+                _write(rows.slice(i * rows_per_file, rows_per_file), store,
+                       f"data/{split}-{i:05d}-of-{n_files:05d}.parquet", card, _lists(specs))
+        write_metadata(store, labels, specs, n_samples, card)
     failed = [m for m in manifest.values() if m["status"] == "failed"]
     return {"recipe": recipe.name, "solves": len(manifest), "failed": len(failed),
             "splits": {k: v.num_rows for k, v in splits.items()}, "seconds": seconds}

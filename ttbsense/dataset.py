@@ -11,31 +11,34 @@ import pyarrow.dataset as ds
 import pyarrow.parquet as pq
 
 from .errors import ScenarioError, unknown_name
+from .storage import Store
 from .writers.parquet import CARD_KEY
 
 
 class Dataset:
-    """A dataset directory written by ``ttbsense.writers.parquet.write_dataset``."""
+    """A dataset written by ``ttbsense.writers.parquet.write_dataset`` or a campaign, in a local
+    folder or on any filesystem pyarrow understands (`ttbsense.storage.Store`)."""
 
-    def __init__(self, root: str | Path):
-        self.root = Path(root)
-        if not (self.root / "crossings.parquet").is_file():
-            raise ScenarioError(f"dataset: {str(self.root)!r} has no crossings.parquet")
+    def __init__(self, root):
+        self.store = Store(root)
+        self.root = self.store.base
+        if not self.store.exists("crossings.parquet"):
+            raise ScenarioError(f"dataset: {str(self.store)!r} has no crossings.parquet")
 
     @property
     def card(self) -> dict:
-        return json.loads(pq.ParquetFile(self.root / "crossings.parquet").metadata.metadata[CARD_KEY.encode()])
+        return json.loads(self.store.parquet_file("crossings.parquet").metadata.metadata[CARD_KEY.encode()])
 
     def crossings(self) -> pa.Table:
-        return pq.read_table(self.root / "crossings.parquet")
+        return self.store.read_table("crossings.parquet")
 
     def sensors(self) -> pa.Table:
-        return pq.read_table(self.root / "sensors.parquet")
+        return self.store.read_table("sensors.parquet")
 
     def table(self, split: str | None = None, columns: list[str] | None = None,
               filter=None) -> pa.Table:
         """Signals table (pyarrow), optionally one split, some columns and a pyarrow filter."""
-        data = ds.dataset(sorted((self.root / "data").glob("*.parquet")), format="parquet")
+        data = self.store.dataset(self.store.list("data"))
         expr = ds.field("split") == split if split else None
         if filter is not None:
             expr = filter if expr is None else expr & filter
@@ -57,9 +60,12 @@ class Dataset:
         """A lazy polars frame over the signal shards."""
         import polars as pl
 
-        frame = pl.scan_parquet(str(self.root / "data" / "*.parquet"))
-        return frame.filter(pl.col("split") == split) if split else frame
+        if self.store.is_local:
+            frame = pl.scan_parquet(str(self.root / "data" / "*.parquet"))
+            return frame.filter(pl.col("split") == split) if split else frame
+        return pl.from_arrow(self.table(split)).lazy()
 
 
-def open_dataset(root: str | Path) -> Dataset:
+def open_dataset(root) -> Dataset:
+    """Open a dataset: a local folder, a URI (``s3://…``) or a (pyarrow filesystem, path) pair."""
     return Dataset(root)

@@ -13,6 +13,7 @@ Layout of a dataset directory (the layout ML tools read without glue):
   as JSON in every file's key/value metadata (``ttbsense.dataset_card``).
 
 Every file is written atomically (temporary file, then rename): a failure leaves no partial shard.
+A root is a local folder or any filesystem pyarrow understands (`ttbsense.storage.Store`).
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ import pyarrow.compute
 import pyarrow.parquet as pq
 
 from .. import __version__
-from ..atomic import atomic_path, write_text
+from ..storage import Store
 
 CARD_KEY = "ttbsense.dataset_card"
 ROWS_PER_GROUP = 10
@@ -135,10 +136,10 @@ def signals_table(crossings: list[Crossing], specs, n_samples: dict[str, int],
     return tbl
 
 
-def _write(table: pa.Table, path: Path, card: dict, float_lists=()) -> None:
+def _write(table: pa.Table, store: Store, rel: str, card: dict, float_lists=()) -> None:
     table = table.replace_schema_metadata({CARD_KEY: json.dumps(card)})
     strings = [c for c in table.column_names if pa.types.is_string(table.schema.field(c).type)]
-    with atomic_path(path) as tmp:
+    with store.writing(rel) as tmp:
         pq.write_table(table, tmp, compression="zstd", compression_level=3,
                        row_group_size=ROWS_PER_GROUP, use_dictionary=strings,
                        column_encoding={f"{c}.list.element": "BYTE_STREAM_SPLIT" for c in float_lists} or None)
@@ -214,7 +215,7 @@ def sample_counts(crossings: list[Crossing]) -> dict[str, int]:
             for s in specs}
 
 
-def write_shard(root: Path, split: str, index: int, n_files: int, crossings: list[Crossing],
+def write_shard(root, split: str, index: int, n_files: int, crossings: list[Crossing],
                 n_samples: dict[str, int], card: dict) -> pa.Table:
     """Write one signal shard atomically; returns the crossings (labels) table of its rows."""
     specs = crossings[0].result.scenario.sensors
@@ -224,23 +225,25 @@ def write_shard(root: Path, split: str, index: int, n_files: int, crossings: lis
         if got != ids:
             raise ValueError(f"crossing {c.crossing_id}: sensors {got} differ from the dataset's {ids}")
     labels = crossings_table(crossings)
-    _write(signals_table(crossings, specs, n_samples, labels),
-           root / "data" / f"{split}-{index:05d}-of-{n_files:05d}.parquet", card,
+    _write(signals_table(crossings, specs, n_samples, labels), Store(root),
+           f"data/{split}-{index:05d}-of-{n_files:05d}.parquet", card,
            [c for s in ids for c in (s, f"{s}_clean")])
     return labels
 
 
-def write_metadata(root: Path, labels: pa.Table, specs, n_samples: dict[str, int], card: dict) -> None:
+def write_metadata(root, labels: pa.Table, specs, n_samples: dict[str, int], card: dict) -> None:
     """crossings.parquet, sensors.parquet and the README.md dataset card."""
-    _write(labels.sort_by("crossing_id"), root / "crossings.parquet", card)
-    _write(sensors_table(specs, n_samples), root / "sensors.parquet", card)
-    write_text(root / "README.md", _card_markdown(card, card["splits"]))
+    store = Store(root)
+    _write(labels.sort_by("crossing_id"), store, "crossings.parquet", card)
+    _write(sensors_table(specs, n_samples), store, "sensors.parquet", card)
+    store.write_text("README.md", _card_markdown(card, card["splits"]))
 
 
-def write_dataset(root: str | Path, crossings: list[Crossing], *, name: str = "ttbsense dataset",
-                  description: str = "", shard_size: int = 500, fields: bool = False) -> Path:
-    """Write (or overwrite) a dataset directory from crossings that carry observations."""
-    root = Path(root)
+def write_dataset(root, crossings: list[Crossing], *, name: str = "ttbsense dataset",
+                  description: str = "", shard_size: int = 500, fields: bool = False):
+    """Write (or overwrite) a dataset (a local folder, a URI or a (filesystem, path) pair; see
+    `ttbsense.storage`) from crossings that carry observations; returns ``root``."""
+    store = Store(root)
     specs = crossings[0].result.scenario.sensors
     n_samples = sample_counts(crossings)
     splits: dict[str, list[Crossing]] = {}
@@ -251,18 +254,19 @@ def write_dataset(root: str | Path, crossings: list[Crossing], *, name: str = "t
     for split, members in splits.items():
         n_files = -(-len(members) // shard_size)
         for i in range(n_files):
-            tables.append(write_shard(root, split, i, n_files, members[i * shard_size:(i + 1) * shard_size],
+            tables.append(write_shard(store, split, i, n_files, members[i * shard_size:(i + 1) * shard_size],
                                       n_samples, card))
-    write_metadata(root, pa.concat_tables(tables, promote_options="permissive"), specs, n_samples, card)
+    write_metadata(store, pa.concat_tables(tables, promote_options="permissive"), specs, n_samples, card)
     if fields:
         for c in crossings:
-            write_fields(c.result, root / "fields" / f"crossing-{c.crossing_id:05d}.parquet")
+            write_fields(c.result, f"fields/crossing-{c.crossing_id:05d}.parquet", store)
     return root
 
 
-def write_fields(result, path: str | Path) -> Path:
+def write_fields(result, path, store: Store | None = None):
     """Full-field export of one crossing: one row per time step with the bridge displacement,
-    bending moment, shear and acceleration at every node and every wheel's contact force."""
+    bending moment, shear and acceleration at every node and every wheel's contact force.
+    ``path``: a local file, or a path relative to ``store``."""
     b = result.bridge
     wheels = np.hstack([v.contact_force_N for v in result.vehicles])
     cols = {"t_s": pa.array(result.t_s), "x_front_m": pa.array(result.x_front_m)}
@@ -274,7 +278,8 @@ def write_fields(result, path: str | Path) -> Path:
         pa.array(np.ascontiguousarray(wheels, np.float32).reshape(-1)), wheels.shape[1])
     table = pa.table(cols).replace_schema_metadata({
         "ttbsense.bridge_x_m": json.dumps(b.x_m.tolist()), "ttbsense.scenario_hash": result.scenario.digest()})
-    path = Path(path)
-    with atomic_path(path) as tmp:
+    if store is None:
+        store, path = Store(Path(path).parent), Path(path).name
+    with store.writing(str(path)) as tmp:
         pq.write_table(table, tmp, compression="zstd")
-    return path
+    return store.path(str(path))
