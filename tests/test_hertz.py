@@ -460,3 +460,35 @@ def test_hertz_hanging_sleepers_without_the_stored_columns_agree(monkeypatch):
                                rtol=0, atol=1e-7 * 1.1e5)
     for a, b in zip(solved.sleepers, stored.sleepers):
         np.testing.assert_array_equal(a.in_contact, b.in_contact)
+
+
+def test_hertz_crossings_of_one_infrastructure_share_the_operators_and_equal_separate_runs(monkeypatch):
+    """Two Hertzian crossings (different speeds) and a bonded one of one infrastructure with
+    hanging sleepers, run with one operator cache: one factorisation serves all three, and each
+    crossing equals its separate run bit for bit."""
+    import ttbsense.solver.coupled as coupled
+
+    scenarios = [_hanging_case("hertz", 0.001),
+                 _hanging_case("hertz", 0.001, train={"preset": "Manchester_x1", "speed_km_h": 90}),
+                 _hanging_case("bonded", 0.001)]
+
+    def crossing(sc, infra=None, cache=None):
+        model = build(sc, infra)
+        infra = model.infrastructure
+        return infra, coupled.simulate(infra, model.train, model.profile, sc.solver,
+                                       infra.bridge.dof_w, cache=cache)
+
+    separate = [crossing(sc)[1] for sc in scenarios]
+    built = []
+    original = coupled.shared_operators
+    monkeypatch.setattr(coupled, "shared_operators", lambda *a, **k: built.append(1) or original(*a, **k))
+    cache, infra, factorised = {}, None, []
+    for sc, alone in zip(scenarios, separate):
+        infra, shared = crossing(sc, infra, cache)
+        factorised.append(len(built))
+        for name in ("u", "a", "contact_force_N", "wheel_accel_m_s2", "support_force_N", "support_closed"):
+            np.testing.assert_array_equal(getattr(shared, name), getattr(alone, name), err_msg=name)
+    assert factorised == [1, 1, 1]                  # by the first Hertzian crossing, then reused
+    assert [k[0] for k in cache if isinstance(k, tuple)] == ["operators"]
+    assert separate[1].t_s.size != separate[0].t_s.size and separate[1].dt_s == separate[0].dt_s
+    assert separate[0].support_closed.any() and not separate[0].support_closed.all()

@@ -334,6 +334,20 @@ def shared_operators(infra: Infrastructure, nm: np.ndarray, interaction: bool = 
                            h_dofs, h_k, h_c, h_gap, zh, Ghh)
 
 
+def cached_operators(infra: Infrastructure, settings: SolverSettings, dt: float, nm: np.ndarray,
+                     cache: dict | None) -> SharedOperators:
+    """`shared_operators` of ``infra`` at this Δt and scheme, from ``cache`` (stored there on
+    the first call; None: no cache). The cache belongs to one infrastructure."""
+    if cache is None:
+        return shared_operators(infra, nm, settings.interaction)
+    if cache.setdefault("infrastructure", infra) is not infra:
+        raise ValueError("simulate: the operator cache belongs to another infrastructure")
+    key = ("operators", float(dt), settings.newmark, settings.interaction)
+    if key not in cache:
+        cache[key] = shared_operators(infra, nm, settings.interaction)
+    return cache[key]
+
+
 @dataclass(frozen=True, eq=False)
 class CrossingArrays:
     """The per-crossing inputs of the time-stepping kernels (vehicle DOFs in train order,
@@ -397,20 +411,13 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
     if settings.contact == "hertz":
         from .hertz import simulate_hertz
 
-        return simulate_hertz(infra, train, profile, settings, record_dofs)
+        return simulate_hertz(infra, train, profile, settings, record_dofs, cache)
     clock = time.perf_counter
     t_start = clock()
     t_s = time_grid(infra.layout.travel_m, train.speed_m_s, settings.max_frequency_hz, settings.dt_s,
                     settings.ttb2d_compat)
-    dt = t_s[1] - t_s[0]
-    nm = newmark_constants(*scheme(settings.newmark), dt)
-    key = ("operators", float(dt), settings.newmark, settings.interaction)
-    cache = {} if cache is None else cache
-    if cache.setdefault("infrastructure", infra) is not infra:
-        raise ValueError("simulate: the operator cache belongs to another infrastructure")
-    if key not in cache:
-        cache[key] = shared_operators(infra, nm, settings.interaction)
-    shared = cache[key]
+    nm = newmark_constants(*scheme(settings.newmark), t_s[1] - t_s[0])
+    shared = cached_operators(infra, settings, t_s[1] - t_s[0], nm, cache)
     t_factor = clock()
     c = crossing_arrays(infra, train, profile, settings, t_s, shared)
     t_schur = clock()

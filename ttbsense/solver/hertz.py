@@ -22,7 +22,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..vehicle import GRAVITY_M_S2, static_wheel_loads_N
-from .banded import band_solve, band_solve_multi
+from .banded import band_solve
 from .kernels import (ACTIVE_SET_MAX_ITERATIONS, _advance, _dot4, _matvec, _predict, _record_supports,
                       _resolve, _step_arrays)
 
@@ -290,30 +290,16 @@ def static_contact(K0_solve, n: int, dofs, N, r, CH, train, loads_N, c_local=0.0
     return u, np.concatenate(q), loads_N.copy()
 
 
-def unilateral_operators(infra, fac):
-    """(h_dofs (nh, 2) permuted, k, c, gap, zh = rows A₀⁻¹h, G_hh = hᵀA₀⁻¹h) of the hanging-sleeper
-    supports that can close (h = e_sleeper − e_below)."""
-    from .coupled import unilateral_supports
+def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
+    """One crossing with Hertzian wheel–rail contact (RawResponse as the bonded solver).
 
-    h_nat, h_k, h_c, h_gap = unilateral_supports(infra)
-    h_dofs = fac.inverse_perm[h_nat].reshape(-1, 2)
-    nh = len(h_k)
-    Bh = np.zeros((infra.n_dofs, nh))
-    Bh[h_dofs[:, 0], np.arange(nh)] = 1.0
-    Bh[h_dofs[:, 1], np.arange(nh)] = -1.0
-    band_solve_multi(fac.rows, fac.cols, fac.inv_diag, Bh)
-    zh = np.ascontiguousarray(Bh.T)
-    Ghh = np.ascontiguousarray((zh[:, h_dofs[:, 0]] - zh[:, h_dofs[:, 1]]).T)
-    return h_dofs, h_k, h_c, h_gap, zh, Ghh
-
-
-def simulate_hertz(infra, train, profile, settings, record_dofs):
-    """One crossing with Hertzian wheel–rail contact (RawResponse as the bonded solver)."""
+    ``cache``: as for `coupled.simulate`; the factorised operators are shared with every
+    crossing (bonded or Hertzian) of ``infra`` at the same Δt and scheme."""
     import time
 
     from .banded import factorize, narrow_ordering
-    from .coupled import (RawResponse, _with_supports, infrastructure_operators,
-                          unilateral_supports, wheel_kinematics)
+    from .coupled import (RawResponse, _with_supports, cached_operators, unilateral_supports,
+                          wheel_kinematics)
     from .newmark import newmark_constants, scheme, time_grid
 
     clock = time.perf_counter
@@ -343,18 +329,16 @@ def simulate_hertz(infra, train, profile, settings, record_dofs):
     closed0 = -(u0[sd[:, 0]] - u0[sd[:, 1]] + gap) > 0      # as the static active set ends
     t_setup = clock()
 
-    ops = infrastructure_operators(infra, nm)
+    shared = cached_operators(infra, settings, t_s[1] - t_s[0], nm, cache)
+    ops = shared.ops
     fac, inv = ops.fac, ops.fac.inverse_perm
     dofs_p = inv[wheels.dofs]
     t_factor = clock()
 
-    zc = ops.compliance()
-    G_nn = point_compliance(zc, ops.run_local[wheels.dofs], dofs_p, wheels.N)
-    use_z, z_rows, z_index = ops.correction(zc, nw)
-    del zc
+    G_nn = point_compliance(shared.zc, ops.run_local[wheels.dofs], dofs_p, wheels.N)
+    use_z, z_rows, z_index = ops.correction(shared.zc, nw)
     Av_inv = np.linalg.inv(K + nm[0] * M + nm[1] * C)
     Cveh = np.ascontiguousarray(Av_inv[np.ix_(wheel_index, wheel_index)])
-    h_dofs, h_k, h_c, h_gap, zh, Ghh = unilateral_operators(infra, fac)
     t_schur = clock()
 
     nt = len(t_s)
@@ -363,17 +347,19 @@ def simulate_hertz(infra, train, profile, settings, record_dofs):
     outq = {k: np.empty((nt, len(q0))) for k in ("q", "qd", "qdd")}
     outw = {k: np.empty((nt, nw)) for k in ("z", "zd", "zdd", "F")}
     iterations = np.zeros(nt, np.int64)
-    hforce = np.zeros((nt, len(h_k)))
-    hclosed = np.zeros((nt, len(h_k)), bool)
+    nh = len(shared.h_k)
+    hforce = np.zeros((nt, nh))
+    hclosed = np.zeros((nt, nh), bool)
     u = u0[fac.perm].copy()
     q = q0.copy()
     F = F0.copy()
     capped = integrate_hertz(
         fac.rows, fac.cols, fac.inv_diag, ops.m_band, ops.c_band, nm, dofs_p, wheels.N, wheels.dN,
         wheels.d2N, wheels.r_m, wheels.r_dot_m_s, wheels.r_ddot_m_s2, CH, wheel_index, M, C, Av_inv,
-        f, Cveh, G_nn, c_local, z_rows, z_index, use_z, h_dofs, h_k, h_c, h_gap, zh, Ghh,
-        closed0.copy(), u, q, F, inv[rec], out["u"], out["v"], out["a"], outq["q"], outq["qd"],
-        outq["qdd"], outw["z"], outw["zd"], outw["zdd"], outw["F"], hforce, hclosed, iterations)
+        f, Cveh, G_nn, c_local, z_rows, z_index, use_z, shared.h_dofs, shared.h_k, shared.h_c,
+        shared.h_gap, shared.zh, shared.Ghh, closed0.copy(), u, q, F, inv[rec], out["u"], out["v"],
+        out["a"], outq["q"], outq["qd"], outq["qdd"], outw["z"], outw["zd"], outw["zdd"], outw["F"],
+        hforce, hclosed, iterations)
     t_end = clock()
     if capped:
         log.warning("hanging sleepers: the support active set hit its cap of %d passes in %d steps",
