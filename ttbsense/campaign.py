@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import itertools
 import json
 import logging
@@ -352,12 +353,40 @@ def run_task(task: Task, runner=None):
         return f"{type(err).__name__}: {err}"
 
 
-def run_tasks(tasks: list[Task]) -> list:
-    """`run_task` for consecutive tasks in one worker, sharing one `CrossingRunner`."""
+@dataclass(frozen=True)
+class PartOutput:
+    """Where a worker writes the rows of the solves it ran, and with what card and lengths."""
+
+    root: object                 # a `Store` root (path, URI or (filesystem, path))
+    card: dict
+    n_samples: dict
+
+
+def part_name(chunk: list[Task]) -> str:
+    return f"{chunk[0].solve:06d}"
+
+
+def run_tasks(tasks: list[Task], output: PartOutput | None = None) -> list:
+    """`run_task` for consecutive tasks in one worker, sharing one `CrossingRunner`.
+
+    With ``output``, the worker writes the rows itself (``parts/signals-NNNNNN.parquet`` and
+    ``parts/labels-NNNNNN.parquet``, NNNNNN = the first solve) and returns only each task's
+    error string or None, so no signals travel back to the scheduler."""
     from .simulation import CrossingRunner
 
     runner = CrossingRunner()
-    return [run_task(t, runner) for t in tasks]
+    outs = [run_task(t, runner) for t in tasks]
+    if output is None:
+        return outs
+    done = [c for o in outs if not isinstance(o, str) for c in o]
+    if done:
+        store, name = Store(output.root), part_name(tasks)
+        specs = done[0].result.scenario.sensors
+        labels = crossings_table(done)
+        _write(signals_table(done, specs, output.n_samples, labels), store,
+               f"parts/signals-{name}.parquet", output.card, _lists(specs))
+        _write(labels, store, f"parts/labels-{name}.parquet", output.card)
+    return [o if isinstance(o, str) else None for o in outs]
 
 
 def _chunks(recipe: Recipe, shard: list[Task]) -> list[list[Task]]:
@@ -426,36 +455,28 @@ def generate(recipe: Recipe, root, *, workers: int = 1, scheduler: str | None = 
     shards = [tasks[i:i + recipe.shard_size] for i in range(0, len(tasks), recipe.shard_size)]
     specs = Scenario.from_dict(tasks[0].scenario).sensors
     n_samples = info["n_samples"]
-    card = dataset_card(recipe.name, [], specs, n_samples, {}, recipe.description)
+    output = PartOutput(store.spec, dataset_card(recipe.name, [], specs, n_samples, {}, recipe.description),
+                        n_samples)
     mapper, closer = _executor(workers, scheduler)
     start = time.perf_counter()
     bar = tqdm(total=len(tasks), disable=not progress, unit="solve", desc=recipe.name)
     try:
         for index, shard in enumerate(shards):
             name = f"shard-{index:05d}"
-            if all(manifest.get(t.solve, {}).get("shard") == name for t in shard) and (
-                    store.exists(f"parts/signals-{index:05d}.parquet")
-                    or all(manifest[t.solve]["status"] == "failed" for t in shard)):
+            if _complete(store, manifest, shard, name):
                 bar.update(len(shard))
                 continue
-            done = []
-            outs = (o for chunk in _gather(mapper(run_tasks, _chunks(recipe, shard))) for o in chunk)
-            for task, out in zip(shard, outs):
-                ok = not isinstance(out, str)
-                manifest[task.solve] = {"solve": task.solve, "crossings": json.dumps(task.crossing_ids),
-                                        "split": task.splits[0], "status": "done" if ok else "failed",
-                                        "error": "" if ok else out, "shard": name,
-                                        "scenario": json.dumps(task.scenario, default=str)}
-                if ok:
-                    done += out
-                else:
-                    log.warning("crossing %d failed: %s", task.solve, out)
-                bar.update(1)
-            if done:
-                labels = crossings_table(done)
-                _write(signals_table(done, specs, n_samples, labels), store,
-                       f"parts/signals-{index:05d}.parquet", card, _lists(specs))
-                _write(labels, store, f"parts/labels-{index:05d}.parquet", card)
+            chunks = _chunks(recipe, shard)
+            errors = _gather(mapper(functools.partial(run_tasks, output=output), chunks))
+            for chunk, errs in zip(chunks, errors):
+                for task, err in zip(chunk, errs):
+                    manifest[task.solve] = {"solve": task.solve, "crossings": json.dumps(task.crossing_ids),
+                                            "split": task.splits[0], "status": "failed" if err else "done",
+                                            "error": err or "", "shard": name, "part": part_name(chunk),
+                                            "scenario": json.dumps(task.scenario, default=str)}
+                    if err:
+                        log.warning("crossing %d failed: %s", task.solve, err)
+                    bar.update(1)
             _write_manifest(store, manifest)
     finally:
         bar.close()
@@ -464,31 +485,57 @@ def generate(recipe: Recipe, root, *, workers: int = 1, scheduler: str | None = 
     return _finish(recipe, store, specs, n_samples, manifest, time.perf_counter() - start)
 
 
+def _complete(store: Store, manifest: dict, shard: list[Task], name: str) -> bool:
+    """A shard is done when the manifest lists all its solves and their parts exist."""
+    rows = [manifest.get(t.solve) for t in shard]
+    if any(r is None or r.get("shard") != name for r in rows):
+        return False
+    return all(store.exists(f"parts/signals-{p}.parquet") for p in {r["part"] for r in rows if r["status"] == "done"})
+
+
 def _lists(specs) -> list[str]:
     return [c for s in specs for c in (s.id, f"{s.id}_clean")]
 
 
 def _finish(recipe: Recipe, store: Store, specs, n_samples, manifest, seconds: float) -> dict:
-    """Regroup the finished parts into data/{split}-… shards and write the metadata files."""
-    def concat(prefix):
-        files = [f for f in store.list("parts") if f.startswith(f"parts/{prefix}-")]
-        return pa.concat_tables([store.read_table(f).replace_schema_metadata(None) for f in files],
-                                promote_options="permissive").sort_by("crossing_id") if files else None
+    """Regroup the finished parts into data/{split}-… shards and write the metadata files.
 
-    signals, labels = concat("signals"), concat("labels")
-    splits = {}
-    if signals is not None:
-        for split in sorted(set(signals["split"].to_pylist())):
-            splits[split] = signals.filter(pa.compute.equal(signals["split"], split))
-        counts = {k: v.num_rows for k, v in splits.items()}
-        card = dataset_card(recipe.name, [], specs, n_samples, counts, recipe.description)
-        rows_per_file = max(recipe.shard_size * recipe.noise_realisations, 1)
-        for split, rows in splits.items():
-            n_files = -(-rows.num_rows // rows_per_file)
-            for i in range(n_files):
-                _write(rows.slice(i * rows_per_file, rows_per_file), store,
-                       f"data/{split}-{i:05d}-of-{n_files:05d}.parquet", card, _lists(specs))
+    Streams part by part (in solve order, so each split stays in crossing order): memory holds
+    one part and at most one output file's rows per split, whatever the campaign's size."""
+    done = [m for m in manifest.values() if m["status"] == "done"]
+    parts = sorted({m["part"] for m in done})
+    counts: dict[str, int] = {}
+    for m in done:
+        counts[m["split"]] = counts.get(m["split"], 0) + len(json.loads(m["crossings"]))
+    counts = dict(sorted(counts.items()))
+    card = dataset_card(recipe.name, [], specs, n_samples, counts, recipe.description)
+    rows_per_file = max(recipe.shard_size * recipe.noise_realisations, 1)
+    n_files = {k: -(-v // rows_per_file) for k, v in counts.items()}
+    pending: dict[str, list] = {k: [] for k in counts}
+    written = {k: 0 for k in counts}
+
+    def flush(split: str, final: bool = False) -> None:
+        rows = pa.concat_tables(pending[split], promote_options="permissive") if pending[split] else None
+        while rows is not None and (rows.num_rows >= rows_per_file or (final and rows.num_rows)):
+            _write(rows.slice(0, rows_per_file), store,
+                   f"data/{split}-{written[split]:05d}-of-{n_files[split]:05d}.parquet", card, _lists(specs))
+            written[split] += 1
+            rows = rows.slice(rows_per_file)
+        pending[split] = [rows] if rows is not None and rows.num_rows else []
+
+    for part in parts:
+        table = store.read_table(f"parts/signals-{part}.parquet").replace_schema_metadata(None)
+        for split in counts:
+            rows = table.filter(pa.compute.equal(table["split"], split))
+            if rows.num_rows:
+                pending[split].append(rows)
+                flush(split)
+    for split in counts:
+        flush(split, final=True)
+    if parts:
+        labels = pa.concat_tables([store.read_table(f"parts/labels-{p}.parquet").replace_schema_metadata(None)
+                                   for p in parts], promote_options="permissive").sort_by("crossing_id")
         write_metadata(store, labels, specs, n_samples, card)
     failed = [m for m in manifest.values() if m["status"] == "failed"]
     return {"recipe": recipe.name, "solves": len(manifest), "failed": len(failed),
-            "splits": {k: v.num_rows for k, v in splits.items()}, "seconds": seconds}
+            "splits": counts, "seconds": seconds}
