@@ -205,7 +205,7 @@ def examples(tmp_path_factory):
 
 def test_the_guide_walks_through_every_example():
     guide = (DOCS / "guide.md").read_text()
-    scripts = sorted(p.name for p in EXAMPLES.glob("*.py"))
+    scripts = sorted(p.name for p in EXAMPLES.glob("[!_]*.py"))     # _common.py: their plumbing
     assert len(scripts) == 5
     for s in scripts:
         assert f"scenarios/examples/{s}" in guide, s

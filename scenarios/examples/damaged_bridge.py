@@ -11,10 +11,11 @@ deflection at the sections and the damage labels, and draws the quarter-span his
 
 from __future__ import annotations
 
-import argparse
-import os
 import sys
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))   # _common.py, also when loaded by path
+from _common import cli, merged, pyplot, save_figure  # noqa: E402
 
 SCENARIOS = Path(__file__).resolve().parents[1]
 CASES = ("damage_healthy_reference", "damage_ei_loss_quarter_span", "damage_crack_midspan")
@@ -22,19 +23,8 @@ FAST = {"geometry": {"approach_length_m": 6.0, "after_length_m": 3.0},
         "solver": {"max_frequency_hz": 200.0}}
 
 
-def merged(base: dict, changes: dict) -> dict:
-    out = dict(base)
-    for k, v in changes.items():
-        out[k] = {**out.get(k, {}), **v} if isinstance(v, dict) else v
-    return out
-
-
 def run(out: Path, fast: bool = False) -> dict:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     from ttbsense import Scenario, load_scenario, simulate
 
     results = {}
@@ -64,21 +54,9 @@ def run(out: Path, fast: bool = False) -> dict:
     ax.set_xlabel("time [s]")
     ax.set_ylabel(f"displacement at x = {healthy.sections[0].x_m:g} m [mm]")
     ax.legend()
-    figure = out / "damaged_vs_healthy.png"
-    fig.savefig(figure, dpi=60 if fast else 150)
-    plt.close(fig)
-    print(f"  wrote {figure}")
+    figure = save_figure(fig, out / "damaged_vs_healthy.png", fast)
     return {"results": results, "rows": rows, "figure": figure}
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("out", type=Path, help="output folder")
-    parser.add_argument("--fast", action="store_true", help="fast settings (also TTBSENSE_FAST=1)")
-    args = parser.parse_args(argv)
-    run(args.out, fast=args.fast or os.environ.get("TTBSENSE_FAST") == "1")
-    return 0
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(cli(run, __doc__))

@@ -12,12 +12,13 @@ defect, and draws the axle-box signals and the sleeper forces.
 
 from __future__ import annotations
 
-import argparse
-import os
 import sys
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))   # _common.py, also when loaded by path
+from _common import cli, merged, pyplot, save_figure  # noqa: E402
 
 SCENARIO = Path(__file__).resolve().parents[1] / "hanging_sleepers_before_bridge.toml"
 SENSORS = {"layouts": ["track"], "seed": 5, "sensor": [
@@ -30,19 +31,8 @@ FAST = {"bridge": {"length_m": 12.0},
         "solver": {"max_frequency_hz": 250.0}, "output": {"sections_m": [6.0]}}
 
 
-def merged(base: dict, changes: dict) -> dict:
-    out = dict(base)
-    for k, v in changes.items():
-        out[k] = {**out.get(k, {}), **v} if isinstance(v, dict) else v
-    return out
-
-
 def run(out: Path, fast: bool = False) -> dict:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     from ttbsense import Scenario, load_scenario, simulate
     from ttbsense.plots import sensor_signals
 
@@ -87,9 +77,7 @@ def run(out: Path, fast: bool = False) -> dict:
     fig = sensor_signals(a.t_s, np.column_stack([a.clean, h.clean]), np.column_stack([a.noisy, h.noisy]),
                          names=["axle box w1, hanging sleepers", "axle box w1, healthy"],
                          unit="m/s²", title="Front axle box over three hanging sleepers")
-    figures = [out / "axle_box_w1.png"]
-    fig.savefig(figures[0], dpi=60 if fast else 150)
-    plt.close(fig)
+    figures = [save_figure(fig, out / "axle_box_w1.png", fast)]
     fig, ax = plt.subplots(figsize=(7, 3.5), layout="constrained")
     for s in hanging.sleepers:
         ax.plot(hanging.t_s, s.force_N / 1e3, lw=1.5 if s.hanging else 0.8,
@@ -98,23 +86,10 @@ def run(out: Path, fast: bool = False) -> dict:
     ax.set_xlabel("time [s]")
     ax.set_ylabel("support force [kN], compression +")
     ax.legend(ncol=3, fontsize=7)
-    figures.append(out / "sleeper_forces.png")
-    fig.savefig(figures[1], dpi=60 if fast else 150)
-    plt.close(fig)
-    for p in figures:
-        print(f"  wrote {p}")
+    figures.append(save_figure(fig, out / "sleeper_forces.png", fast))
     return {"hanging": hanging, "healthy": healthy, "peaks": (p_ok, p_hang), "axle_box": rows,
             "figures": figures}
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("out", type=Path, help="output folder")
-    parser.add_argument("--fast", action="store_true", help="fast settings (also TTBSENSE_FAST=1)")
-    args = parser.parse_args(argv)
-    run(args.out, fast=args.fast or os.environ.get("TTBSENSE_FAST") == "1")
-    return 0
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(cli(run, __doc__))

@@ -12,22 +12,16 @@ file back and lists its entities; to look at it, open the viewer (it needs a dis
 
 from __future__ import annotations
 
-import argparse
-import os
 import sys
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))   # _common.py, also when loaded by path
+from _common import cli, merged  # noqa: E402
 
 SCENARIO = Path(__file__).resolve().parents[1] / "damage_and_hanging_sleepers.toml"
 SENSORS = {"layouts": ["drive_by", "bridge_shm"], "seed": 7}
 FAST = {"geometry": {"approach_length_m": 6.0, "after_length_m": 3.0},
         "solver": {"max_frequency_hz": 200.0}}
-
-
-def merged(base: dict, changes: dict) -> dict:
-    out = dict(base)
-    for k, v in changes.items():
-        out[k] = {**out.get(k, {}), **v} if isinstance(v, dict) else v
-    return out
 
 
 def run(out: Path, fast: bool = False) -> dict:
@@ -49,14 +43,5 @@ def run(out: Path, fast: bool = False) -> dict:
     return {"result": result, "path": path, "entities": entities}
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("out", type=Path, help="output folder")
-    parser.add_argument("--fast", action="store_true", help="fast settings (also TTBSENSE_FAST=1)")
-    args = parser.parse_args(argv)
-    run(args.out, fast=args.fast or os.environ.get("TTBSENSE_FAST") == "1")
-    return 0
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(cli(run, __doc__))

@@ -13,11 +13,12 @@ the finished campaign from its manifest and solves nothing.
 
 from __future__ import annotations
 
-import argparse
 import importlib.util
-import os
 import sys
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))   # _common.py, also when loaded by path
+from _common import cli  # noqa: E402
 
 RECIPE = Path(__file__).resolve().parents[2] / "datasets" / "smoke.toml"
 
@@ -62,14 +63,5 @@ def run(out: Path, fast: bool = False) -> dict:
             "signals": signals, "hf": hf}
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("out", type=Path, help="output folder")
-    parser.add_argument("--fast", action="store_true", help="fast settings (also TTBSENSE_FAST=1)")
-    args = parser.parse_args(argv)
-    run(args.out, fast=args.fast or os.environ.get("TTBSENSE_FAST") == "1")
-    return 0
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(cli(run, __doc__))

@@ -15,11 +15,12 @@ then differ slightly from TTB-2D's.
 
 from __future__ import annotations
 
-import argparse
 import json
-import os
 import sys
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))   # _common.py, also when loaded by path
+from _common import cli, figure_dpi, merged, pyplot  # noqa: E402
 
 SCENARIO = Path(__file__).resolve().parents[1] / "ttb2d_example.toml"
 FAST = {"geometry": {"approach_length_m": 6.0, "after_length_m": 3.0},
@@ -27,18 +28,8 @@ FAST = {"geometry": {"approach_length_m": 6.0, "after_length_m": 3.0},
 FAST_FIGURES = ["model_sketch", "section_histories", "contact_force_time"]
 
 
-def merged(base: dict, changes: dict) -> dict:
-    """``base`` with the tables of ``changes`` merged in (one level deep)."""
-    out = dict(base)
-    for k, v in changes.items():
-        out[k] = {**out.get(k, {}), **v} if isinstance(v, dict) else v
-    return out
-
-
 def run(out: Path, fast: bool = False) -> dict:
-    import matplotlib
-
-    matplotlib.use("Agg")
+    pyplot()                                  # the Agg backend for save_figures
     from ttbsense import Scenario, load_scenario, simulate
     from ttbsense.plots import save_figures
 
@@ -58,20 +49,11 @@ def run(out: Path, fast: bool = False) -> dict:
           "(compression positive; TTB-2D prints these negative)")
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").write_text(json.dumps(s, indent=2) + "\n")
-    figures = save_figures(result, FAST_FIGURES if fast else "all", out, dpi=60 if fast else 150)
+    figures = save_figures(result, FAST_FIGURES if fast else "all", out, dpi=figure_dpi(fast))
     for p in figures:
         print(f"  wrote {p}")
     return {"result": result, "summary": s, "figures": figures}
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("out", type=Path, help="output folder")
-    parser.add_argument("--fast", action="store_true", help="fast settings (also TTBSENSE_FAST=1)")
-    args = parser.parse_args(argv)
-    run(args.out, fast=args.fast or os.environ.get("TTBSENSE_FAST") == "1")
-    return 0
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(cli(run, __doc__))
