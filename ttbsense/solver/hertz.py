@@ -23,8 +23,8 @@ import scipy.sparse.linalg as spla
 
 from ..vehicle import GRAVITY_M_S2, static_wheel_loads_N
 from .banded import band_solve
-from .kernels import (ACTIVE_SET_MAX_ITERATIONS, _advance, _dot4, _matvec, _predict, _record_supports,
-                      _resolve, _step_arrays)
+from .kernels import (ACTIVE_SET_MAX_ITERATIONS, _advance, _dot4, _matvec, _predict, _record_state,
+                      _record_supports, _resolve, _step_arrays, _support_loads, _support_update)
 
 log = logging.getLogger(__name__)
 
@@ -139,9 +139,7 @@ def _contact_with_supports(step, y, Bh, dofs, N0, a1, delta0, Cmat, CH, F, h_dof
     iterations = 0
     passes = 0
     for passes in range(1, ACTIVE_SET_MAX_ITERATIONS + 2):
-        for k in range(nh):
-            beta[k] = h_c[k] * hB[k] - h_k[k] * h_gap[k] if closed[k] else 0.0
-            kappa[k] = h_k[k] + a1 * h_c[k] if closed[k] else 0.0
+        _support_loads(closed, hB, h_k, h_c, h_gap, a1, beta, kappa)
         ehp = eh + Ghh @ beta
         A = np.eye(nh) + kappa[:, None] * Ghh
         for k in range(nh):
@@ -156,14 +154,7 @@ def _contact_with_supports(step, y, Bh, dofs, N0, a1, delta0, Cmat, CH, F, h_dof
         iterations += _contact_forces(d0, C2, CH, F)
         t[:] = t0 - X @ F
         hTu = ehp - Ghh @ t - Gnh.T @ F
-        changed = False
-        for k in range(nh):
-            force = -(h_k[k] + a1 * h_c[k]) * hTu[k] - h_k[k] * h_gap[k] + h_c[k] * hB[k]
-            now = force > 0.0
-            if now != closed[k]:
-                changed = True
-                closed[k] = now
-        if not changed:
+        if not _support_update(hTu, hB, h_k, h_c, h_gap, a1, closed):
             return iterations, passes
     return iterations, passes
 
@@ -233,13 +224,8 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
             for i in range(n):                      # predictors of the first step (v = a = 0)
                 Ah[i] = nm[0] * u[i]
                 Bh[i] = nm[1] * u[i]
-        for k in range(rec_dofs.shape[0]):
-            out_u[step, k] = u[rec_dofs[k]]
-            out_v[step, k] = v[rec_dofs[k]]
-            out_a[step, k] = a[rec_dofs[k]]
-        out_q[step] = q
-        out_qd[step] = qd
-        out_qdd[step] = qdd
+        _record_state(step, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
+                      out_qdd)
         for i in range(nw):
             w = wheel_index[i]
             out_z[step, i] = q[w]

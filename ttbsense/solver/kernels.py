@@ -82,6 +82,29 @@ def _matvec(A, x, out):
 ACTIVE_SET_MAX_ITERATIONS = 50
 
 
+@numba.njit(cache=True, inline="always")
+def _support_loads(closed, hB, h_k, h_c, h_gap, a1, beta, kappa):
+    """For the current set: the load β = c·hᵀB̂ − k·g and the effective stiffness
+    κ = k + γc/(βΔt) of each closed support (0 where open)."""
+    for k in range(closed.shape[0]):
+        beta[k] = h_c[k] * hB[k] - h_k[k] * h_gap[k] if closed[k] else 0.0
+        kappa[k] = h_k[k] + a1 * h_c[k] if closed[k] else 0.0
+
+
+@numba.njit(cache=True, inline="always")
+def _support_update(hTu, hB, h_k, h_c, h_gap, a1, closed):
+    """Next set: closed where the viscoelastic contact force k·p + c·ṗ (p = −(hᵀu + g)) would
+    press. Returns whether any support changed."""
+    changed = False
+    for k in range(closed.shape[0]):
+        force = -(h_k[k] + a1 * h_c[k]) * hTu[k] - h_k[k] * h_gap[k] + h_c[k] * hB[k]
+        now = force > 0.0
+        if now != closed[k]:
+            changed = True
+            closed[k] = now
+    return changed
+
+
 @numba.njit(cache=True)
 def _solve_coupling(step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv, zq, H,
                     s_inv, coupled, h_dofs, h_k, h_c, h_gap, zh, Ghh, closed, s, t, beta):
@@ -125,9 +148,7 @@ def _solve_coupling(step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv
     SiX = np.zeros((nw, nh))
     passes = 0
     for passes in range(1, ACTIVE_SET_MAX_ITERATIONS + 2):
-        for k in range(nh):
-            beta[k] = h_c[k] * hB[k] - h_k[k] * h_gap[k] if closed[k] else 0.0
-            kappa_h[k] = h_k[k] + a1 * h_c[k] if closed[k] else 0.0
+        _support_loads(closed, hB, h_k, h_c, h_gap, a1, beta, kappa_h)
         ehp = eh + Ghh @ beta
         if coupled:
             ewp = ew + Gwh @ beta
@@ -158,23 +179,14 @@ def _solve_coupling(step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv
         if coupled:
             s[:] = SiR - SiX @ t
             hTu -= Gnh.T @ s
-        changed = False
-        for k in range(nh):
-            # Closed where the viscoelastic contact force k·p + c·ṗ would press (p = −(hᵀu + g)).
-            force = -(h_k[k] + a1 * h_c[k]) * hTu[k] - h_k[k] * h_gap[k] + h_c[k] * hB[k]
-            now = force > 0.0
-            if now != closed[k]:
-                changed = True
-                closed[k] = now
-        if not changed:
+        if not _support_update(hTu, hB, h_k, h_c, h_gap, a1, closed):
             return passes
     return passes
 
 
-@numba.njit(cache=True)
-def _record(n, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
-            dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp, wheel_map,
-            coupled, static_load, out_z, out_zd, out_zdd, out_force):
+@numba.njit(cache=True, inline="always")
+def _record_state(n, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd):
+    """Step n of the recorded infrastructure DOFs (u, u̇, ü at ``rec_dofs``) and vehicle DOFs."""
     for k in range(rec_dofs.shape[0]):
         out_u[n, k] = u[rec_dofs[k]]
         out_v[n, k] = v[rec_dofs[k]]
@@ -182,6 +194,13 @@ def _record(n, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd
     out_q[n] = q
     out_qd[n] = qd
     out_qdd[n] = qdd
+
+
+@numba.njit(cache=True)
+def _record(n, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
+            dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp, wheel_map,
+            coupled, static_load, out_z, out_zd, out_zdd, out_force):
+    _record_state(n, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd)
     for i in range(dofs.shape[1]):
         d = dofs[n, i]
         w0 = N0[n, i]
