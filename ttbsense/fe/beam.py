@@ -66,6 +66,12 @@ class Beam:
 
     def probe(self, x_m: np.ndarray, derivative: int = 0) -> tuple[np.ndarray, np.ndarray]:
         """Global DOFs (…, 4) and weights (…, 4) of ∂ᵈw/∂xᵈ at x; zero weights off the beam."""
+        dofs, (weights,), _ = self.probes(x_m, (derivative,))
+        return dofs, weights
+
+    def probes(self, x_m: np.ndarray, derivatives=(0, 1, 2)):
+        """(DOFs (…, 4), weights of each derivative (…, 4), on-beam mask) at x, locating once."""
         elem, xi, inside = self.locate(x_m)
-        weights = hermite(xi, self.element_length_m[elem], derivative) * inside[..., None]
-        return self.element_dofs[elem], weights
+        a = self.element_length_m[elem]
+        return (self.element_dofs[elem], tuple(hermite(xi, a, d) * inside[..., None] for d in derivatives),
+                inside)

@@ -152,12 +152,9 @@ def wheel_kinematics(infra: Infrastructure, train: Train, t_s: np.ndarray, profi
         x_front[-1] = lay.train_end_m
     x = x_front[:, None] - train.wheel_offsets_m[None, :]
     beam = infra.running
-    dofs, N = beam.probe(x, 0)
-    _, dN = beam.probe(x, 1)
-    _, d2N = beam.probe(x, 2)
+    dofs, (N, dN, d2N), on_beam = beam.probes(x, (0, 1, 2))
     free = ~infra.fixed[dofs]
     N, dN, d2N = N * free, dN * free, d2N * free
-    _, _, on_beam = beam.locate(x)
     method = "pchip" if compat else "cubic"
     r = profile.evaluate(x, 0, method)
     if compat:
