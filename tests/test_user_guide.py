@@ -577,3 +577,14 @@ def test_links_between_the_guide_files_resolve():
                 assert anchor in anchors(dest), (f.name, target)
             checked += 1
     assert checked >= 10
+
+
+def test_every_recipe_key_is_in_the_guide_and_the_other_way_round():
+    import re
+
+    from ttbsense.campaign import RECIPE_KEYS
+
+    text = (DOCS / "guide.md").read_text()
+    table = text.split("<!-- check: recipe keys -->", 1)[1].split("\n\n", 1)[0]
+    documented = set(re.findall(r"^\| `([a-z_]+)` \|", table, flags=re.M))
+    assert documented == set(RECIPE_KEYS)

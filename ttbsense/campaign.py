@@ -12,10 +12,14 @@ A recipe (``datasets/*.toml``) names a base scenario and how to vary it:
   ``depth_ratio``, ``section_depth_m``; hanging sleepers: ``from_bridge``, ``count``, ``gap_m``);
 - ``[splits]``: fractions (``train = 0.8`` …) or a hold-out rule (``hold_out = "train.speed_km_h"``,
   ``test = [150, 170]``: crossings whose value lies in the range go to ``test``);
-- ``noise_realisations``: sensor noise draws per solve (no new solve for each).
+- ``noise_realisations``: sensor noise draws per solve (no new solve for each);
+- ``trains_per_state``: trains per bridge state (bridge, track, environment, damage drawn once per
+  state; ``train.*`` and ``irregularity.*`` per train). Every key: the user guide's recipe table.
 
-Seeds: ``SeedSequence(seed).spawn(n_solves)``; each child draws the parameters, the irregularity
-seed and the sensor seeds of its solve, so a crossing does not depend on the worker that ran it.
+Seeds: ``SeedSequence(seed).spawn(n_states)``; each state's child spawns one child for the state's
+draws and one per train (its parameters, irregularity seed and sensor seeds), so a crossing does
+not depend on the worker that ran it. Workers run whole states (one model and factorisation per
+state) and write their rows as parts into the output store; the manifest records every solve.
 """
 
 from __future__ import annotations
