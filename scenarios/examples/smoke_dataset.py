@@ -50,7 +50,8 @@ def run(out: Path, fast: bool = False) -> dict:
 
     # Hugging Face datasets (optional): the splits from the file names, the card's configs
     hf = None
-    if importlib.util.find_spec("datasets") is not None:
+    spec = importlib.util.find_spec("datasets")
+    if spec is not None and spec.origin is not None:     # not the repository's datasets/ folder
         import datasets
 
         datasets.disable_progress_bars()
