@@ -240,6 +240,10 @@ def main(argv: list[str] | None = None) -> int:
     except ScenarioError as err:
         print(f"ttbsense: error: {err}", file=sys.stderr)
         return 2
+    except BrokenPipeError:                      # output piped into head, less, …: not an error
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
 
 
 if __name__ == "__main__":
