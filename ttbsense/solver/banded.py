@@ -15,7 +15,7 @@ import scipy.linalg
 import scipy.sparse as sp
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
-UNROLLED = 8  # bandwidths up to this use the register-rotating solve
+UNROLLED = (6, 8)  # padded widths of the register-rotating solves
 
 
 @dataclass(frozen=True, eq=False)
@@ -23,7 +23,7 @@ class BandedCholesky:
     """A = P·L·Lᵀ·Pᵀ with L banded; ``perm[k]`` is the original index of permuted DOF k.
 
     ``rows[j + K, k] = L[j, j−k]/L[j, j]`` and ``cols[j + K, k] = L[j+k, j]/L[j, j]`` for
-    k = 1…K (zero padded), with K = max(kd, UNROLLED); ``inv_diag[j] = 1/L[j, j]``.
+    k = 1…K (zero padded), with K the smallest of UNROLLED ≥ kd (else kd); ``inv_diag[j] = 1/L[j, j]``.
     """
 
     perm: np.ndarray
@@ -77,7 +77,7 @@ def factorize(A: sp.spmatrix, perm: np.ndarray | None = None) -> BandedCholesky:
         raise np.linalg.LinAlgError(
             f"matrix is not positive definite (leading minor {info}); the structure may be "
             "a mechanism (check the supports)")
-    K = max(kd, UNROLLED)
+    K = next((w for w in UNROLLED if kd <= w), kd)
     rows = np.zeros((n + K, K + 1))
     cols = np.zeros((n + K, K + 1))
     j = np.arange(n)
@@ -112,6 +112,28 @@ def _solve_unrolled(rows, cols, inv_diag, b, work):
         b[j] = yj
 
 
+@numba.njit(cache=True)
+def _solve_unrolled6(rows, cols, inv_diag, b, work):
+    # As `_solve_unrolled` for bandwidths up to 6 (the standard track): two loads and FMAs fewer
+    # per unknown.
+    n = b.shape[0]
+    K = rows.shape[1] - 1
+    y1 = y2 = y3 = y4 = y5 = y6 = 0.0
+    for j in range(n):
+        r = rows[j + K]
+        t = (r[6] * y6 + r[5] * y5) + (r[4] * y4 + r[3] * y3) + r[2] * y2
+        yj = (b[j] * inv_diag[j] - t) - r[1] * y1
+        y6, y5, y4, y3, y2, y1 = y5, y4, y3, y2, y1, yj
+        work[j] = yj
+    y1 = y2 = y3 = y4 = y5 = y6 = 0.0
+    for j in range(n - 1, -1, -1):
+        c = cols[j + K]
+        t = (c[6] * y6 + c[5] * y5) + (c[4] * y4 + c[3] * y3) + c[2] * y2
+        yj = (work[j] * inv_diag[j] - t) - c[1] * y1
+        y6, y5, y4, y3, y2, y1 = y5, y4, y3, y2, y1, yj
+        b[j] = yj
+
+
 @numba.njit(cache=True, fastmath=True)
 def _solve_generic(rows, cols, inv_diag, b, work):
     n = b.shape[0]
@@ -131,7 +153,9 @@ def _solve_generic(rows, cols, inv_diag, b, work):
 @numba.njit(cache=True)
 def band_solve(rows, cols, inv_diag, b, work):
     """Solve L·Lᵀ x = b in place (permuted ordering); ``work`` is scratch of length n."""
-    if rows.shape[1] - 1 == 8:
+    if rows.shape[1] - 1 == 6:
+        _solve_unrolled6(rows, cols, inv_diag, b, work)
+    elif rows.shape[1] - 1 == 8:
         _solve_unrolled(rows, cols, inv_diag, b, work)
     else:
         _solve_generic(rows, cols, inv_diag, b, work)
