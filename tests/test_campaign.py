@@ -195,3 +195,57 @@ def test_campaign_writes_to_a_non_local_filesystem_and_reads_back(serial):
     np.testing.assert_array_equal(d.signals(["bridge_acc_L2"])["bridge_acc_L2"],
                                   open_dataset(serial).signals(["bridge_acc_L2"])["bridge_acc_L2"])
     memory.rm("/bucket", recursive=True)
+
+
+def test_grid_and_zip_sampling_over_a_bridge_key():
+    base = {"train": {"preset": "Manchester_x1", "speed_km_h": 100}, "bridge": {"length_m": 12}}
+    grid = recipe_from_dict({"base": base, "sampling": "grid",
+                             "parameters": {"bridge.length_m": {"grid": [10.0, 12.0]},
+                                            "train.speed_km_h": {"grid": [80, 100, 120]}}})
+    points = [(t.scenario["bridge"]["length_m"], t.scenario["train"]["speed_km_h"]) for t in plan(grid)]
+    assert points == [(a, b) for a in (10.0, 12.0) for b in (80, 100, 120)]
+    zipped = recipe_from_dict({"base": base, "sampling": "zip", "trains_per_state": 2,
+                               "parameters": {"bridge.length_m": {"grid": [10.0, 12.0, 14.0]},
+                                              "environment.temperature_C": {"uniform": [0, 20]},
+                                              "train.speed_km_h": {"grid": [80, 100, 120]}}})
+    tasks = plan(zipped)
+    assert [(t.scenario["bridge"]["length_m"], t.scenario["train"]["speed_km_h"]) for t in tasks] == \
+        [(10.0, 80), (12.0, 100), (14.0, 120)]
+    temps = [t.scenario["environment"]["temperature_C"] for t in tasks]
+    assert temps[0] == temps[1] != temps[2]                      # the random part is per state
+
+
+def test_a_failed_train_does_not_spoil_the_rest_of_its_state(tmp_path, monkeypatch):
+    import ttbsense.solver.coupled as coupled
+
+    real, calls = coupled._check_divergence, {"n": 0}
+
+    def fails_once(*args):
+        calls["n"] += 1
+        if calls["n"] == 1:
+            raise coupled.SolverDivergenceError("injected")
+        return real(*args)
+
+    monkeypatch.setattr(coupled, "_check_divergence", fails_once)
+    r = dataclasses.replace(load_recipe(SMOKE), crossings=3, trains_per_state=3, shard_size=3)
+    summary = generate(r, tmp_path, workers=1, progress=False)
+    m = {row["solve"]: row for row in pq.read_table(tmp_path / "manifest.parquet").to_pylist()}
+    assert summary["failed"] == 1 and m[0]["status"] == "failed" and "injected" in m[0]["error"]
+    assert m[1]["status"] == m[2]["status"] == "done"
+
+
+def test_resume_with_another_shard_layout_gives_the_same_data(serial, tmp_path):
+    generate(dataclasses.replace(load_recipe(SMOKE), shard_size=4), tmp_path, workers=1, progress=False)
+    generate(load_recipe(SMOKE), tmp_path, workers=1, progress=False)        # shard_size 2
+    ids = open_dataset(tmp_path).crossings()["crossing_id"].to_pylist()
+    assert sorted(ids) == list(range(12))
+    assert data_bytes(tmp_path) == data_bytes(serial)                    # stale files removed
+
+
+def test_a_manifest_without_parts_is_redone(serial, tmp_path):
+    generate(load_recipe(SMOKE), tmp_path, workers=1, progress=False)
+    old = pq.read_table(tmp_path / "manifest.parquet").drop(["part"])   # an older version's manifest
+    pq.write_table(old, tmp_path / "manifest.parquet")
+    summary = generate(load_recipe(SMOKE), tmp_path, workers=1, progress=False)
+    assert summary["failed"] == 0 and "part" in pq.read_table(tmp_path / "manifest.parquet").column_names
+    assert data_bytes(tmp_path) == data_bytes(serial)

@@ -223,7 +223,8 @@ def plan(recipe: Recipe) -> list[Task]:
     bridge, track, environment and damage parameters (and a fraction split) once; each train
     draws the ``train.*`` and ``irregularity.*`` parameters, its irregularity seed and its sensor
     seeds. Seeds: ``SeedSequence(seed).spawn(n_states)``, each state's child spawning one child
-    for the state and one per train. Grid values apply per solve.
+    for the state and one per train. Grid values apply per solve (a grid over a bridge key gives
+    each solve its own bridge, whatever ``trains_per_state``).
     """
     points = _grid_points(recipe) if recipe.sampling in ("grid", "zip") else [{}] * recipe.crossings
     per = recipe.trains_per_state
@@ -233,7 +234,8 @@ def plan(recipe: Recipe) -> list[Task]:
         state_seq, *train_seqs = state_seq.spawn(per + 1)
         rng = np.random.default_rng(state_seq)
         state = {key: draw(spec, rng, f"recipe.parameters.{key!r}")
-                 for key, spec in recipe.parameters.items() if not _per_train(key)}
+                 for key, spec in recipe.parameters.items()
+                 if not _per_train(key) and not (isinstance(spec, dict) and "grid" in spec)}
         damage = [d for j, e in enumerate(recipe.damage)
                   if (d := _damage(e, rng, f"recipe.damage[{j}]")) is not None]
         hanging = []
@@ -473,6 +475,9 @@ def generate(recipe: Recipe, root, *, workers: int = 1, scheduler: str | None = 
             chunks = _chunks(recipe, shard)
             errors = _gather(mapper(functools.partial(run_tasks, output=output), chunks))
             for chunk, errs in zip(chunks, errors):
+                if any(e is None for e in errs) and not store.exists(f"parts/signals-{part_name(chunk)}.parquet"):
+                    errs = ["part file missing after the worker wrote it: is the output filesystem "
+                            "shared with the workers? (an in-memory filesystem needs workers = 1)"] * len(chunk)
                 for task, err in zip(chunk, errs):
                     manifest[task.solve] = {"solve": task.solve, "crossings": json.dumps(task.crossing_ids),
                                             "split": task.splits[0], "status": "failed" if err else "done",
@@ -486,13 +491,16 @@ def generate(recipe: Recipe, root, *, workers: int = 1, scheduler: str | None = 
         bar.close()
         if closer is not None:
             (closer.shutdown if hasattr(closer, "shutdown") else closer.close)()
-    return _finish(recipe, store, specs, n_samples, manifest, time.perf_counter() - start)
+    return _finish(recipe, store, specs, n_samples, {t.solve: manifest[t.solve] for t in tasks},
+                   time.perf_counter() - start)
 
 
 def _complete(store: Store, manifest: dict, shard: list[Task], name: str) -> bool:
-    """A shard is done when the manifest lists all its solves and their parts exist."""
+    """A shard is done when the manifest lists all its solves under it and their parts exist
+    (rows of an older layout or version, without a part, are redone)."""
     rows = [manifest.get(t.solve) for t in shard]
-    if any(r is None or r.get("shard") != name for r in rows):
+    if any(r is None or r.get("shard") != name or (r["status"] == "done" and not r.get("part"))
+           for r in rows):
         return False
     return all(store.exists(f"parts/signals-{p}.parquet") for p in {r["part"] for r in rows if r["status"] == "done"})
 
@@ -507,7 +515,10 @@ def _finish(recipe: Recipe, store: Store, specs, n_samples, manifest, seconds: f
     Streams part by part (in solve order, so each split stays in crossing order): memory holds
     one part and at most one output file's rows per split, whatever the campaign's size."""
     done = [m for m in manifest.values() if m["status"] == "done"]
-    parts = sorted({m["part"] for m in done})
+    owned: dict[str, list[int]] = {}                   # part -> the crossings the manifest gives it
+    for m in done:
+        owned.setdefault(m["part"], []).extend(json.loads(m["crossings"]))
+    parts = sorted(owned, key=int)
     counts: dict[str, int] = {}
     for m in done:
         counts[m["split"]] = counts.get(m["split"], 0) + len(json.loads(m["crossings"]))
@@ -528,7 +539,7 @@ def _finish(recipe: Recipe, store: Store, specs, n_samples, manifest, seconds: f
         pending[split] = [rows] if rows is not None and rows.num_rows else []
 
     for part in parts:
-        table = store.read_table(f"parts/signals-{part}.parquet").replace_schema_metadata(None)
+        table = _owned(store.read_table(f"parts/signals-{part}.parquet"), owned[part])
         for split in counts:
             rows = table.filter(pa.compute.equal(table["split"], split))
             if rows.num_rows:
@@ -536,10 +547,20 @@ def _finish(recipe: Recipe, store: Store, specs, n_samples, manifest, seconds: f
                 flush(split)
     for split in counts:
         flush(split, final=True)
+    current = {f"data/{k}-{i:05d}-of-{n_files[k]:05d}.parquet" for k in counts for i in range(n_files[k])}
+    for stale in set(store.list("data")) - current:            # from an earlier layout
+        store.delete(stale)
     if parts:
-        labels = pa.concat_tables([store.read_table(f"parts/labels-{p}.parquet").replace_schema_metadata(None)
+        labels = pa.concat_tables([_owned(store.read_table(f"parts/labels-{p}.parquet"), owned[p])
                                    for p in parts], promote_options="permissive").sort_by("crossing_id")
         write_metadata(store, labels, specs, n_samples, card)
     failed = [m for m in manifest.values() if m["status"] == "failed"]
     return {"recipe": recipe.name, "solves": len(manifest), "failed": len(failed),
             "splits": counts, "seconds": seconds}
+
+
+def _owned(table: pa.Table, crossing_ids: list[int]) -> pa.Table:
+    """The rows of a part that the manifest assigns to it (a rerun with another layout may have
+    rewritten some of its solves into a newer part)."""
+    table = table.replace_schema_metadata(None)
+    return table.filter(pa.compute.is_in(table["crossing_id"], value_set=pa.array(crossing_ids, table["crossing_id"].type)))

@@ -99,7 +99,11 @@ class CrossingRunner:
         key = infrastructure_key(scenario)
         if key != self._key:
             self._key, self._infra, self._cache = key, None, {}
-        result = _simulate(scenario, observe_sensors, self._infra, self._cache)
+        try:
+            result = _simulate(scenario, observe_sensors, self._infra, self._cache)
+        except Exception:
+            self._key, self._infra, self._cache = None, None, {}    # start afresh for the next one
+            raise
         self._infra = result.infrastructure
         return result
 

@@ -70,10 +70,15 @@ class Store:
             final = self.path(rel)
             staging = f"{final}.{uuid.uuid4().hex}.tmp"
             self.fs.create_dir(final.rsplit("/", 1)[0], recursive=True)
-            with open(tmp, "rb") as src, self.fs.open_output_stream(staging) as dst:
-                while chunk := src.read(COPY_CHUNK_BYTES):
-                    dst.write(chunk)
-            self.fs.move(staging, final)
+            try:
+                with open(tmp, "rb") as src, self.fs.open_output_stream(staging) as dst:
+                    while chunk := src.read(COPY_CHUNK_BYTES):
+                        dst.write(chunk)
+                self.fs.move(staging, final)
+            except BaseException:
+                if self.fs.get_file_info(staging).type == pafs.FileType.File:
+                    self.fs.delete_file(staging)
+                raise
         finally:
             shutil.rmtree(folder, ignore_errors=True)
 
@@ -90,12 +95,18 @@ class Store:
         """Sorted relative paths of the files directly in ``folder`` that end in ``suffix``."""
         if self.is_local:
             where = self.path(folder)
-            names = sorted(p.name for p in where.glob(f"*{suffix}")) if where.is_dir() else []
+            names = sorted(p.name for p in where.glob(f"*{suffix}") if p.is_file()) if where.is_dir() else []
         else:
             infos = self.fs.get_file_info(pafs.FileSelector(self.path(folder), allow_not_found=True))
             names = sorted(os.path.basename(i.path) for i in infos
                            if i.type == pafs.FileType.File and i.path.endswith(suffix))
         return [f"{folder}/{n}" for n in names if not n.startswith(".")]
+
+    def delete(self, rel: str) -> None:
+        if self.is_local:
+            self.path(rel).unlink(missing_ok=True)
+        elif self.exists(rel):
+            self.fs.delete_file(self.path(rel))
 
     def read_table(self, rel: str) -> pa.Table:
         return pq.read_table(self.path(rel), filesystem=self.fs)

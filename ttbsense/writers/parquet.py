@@ -279,7 +279,8 @@ def write_fields(result, path, store: Store | None = None):
     table = pa.table(cols).replace_schema_metadata({
         "ttbsense.bridge_x_m": json.dumps(b.x_m.tolist()), "ttbsense.scenario_hash": result.scenario.digest()})
     if store is None:
-        store, path = Store(Path(path).parent), Path(path).name
+        parent, _, name = str(path).rpartition("/") if "://" in str(path) else (Path(path).parent, "", Path(path).name)
+        store, path = Store(parent), name
     with store.writing(str(path)) as tmp:
         pq.write_table(table, tmp, compression="zstd")
     return store.path(str(path))
