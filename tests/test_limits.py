@@ -162,3 +162,23 @@ def test_stiff_track_converges_further_with_a_resolving_step():
     assert np.all(gaps[1:] < 0.6 * gaps[:-1]), gaps
     veh = runs[-1].vehicles[0]
     assert np.abs(veh.contact_force_N / veh.static_wheel_load_N - 1).max() <= 0.15
+
+
+def test_the_kernel_cache_is_dropped_when_any_compiled_source_changes(tmp_path):
+    from ttbsense.solver._kernel_cache import refresh
+
+    (tmp_path / "solver" / "__pycache__").mkdir(parents=True)
+    (tmp_path / "__pycache__").mkdir()
+    for m in ("solver/kernels.py", "solver/hertz.py", "postprocess.py"):
+        (tmp_path / m).write_text("x = 1\n")
+    cached = [tmp_path / "solver/__pycache__/hertz.integrate_hertz-171.py311.nbi",
+              tmp_path / "__pycache__/postprocess._superpose-79.py311.1.nbc"]
+    for c in cached:
+        c.write_bytes(b"old")
+    modules = ("solver/kernels.py", "solver/hertz.py", "postprocess.py")
+    assert refresh(tmp_path, modules) and not any(c.exists() for c in cached)   # first sight
+    for c in cached:
+        c.write_bytes(b"compiled")
+    assert not refresh(tmp_path, modules) and all(c.exists() for c in cached)   # unchanged
+    (tmp_path / "solver/kernels.py").write_text("x = 2\n")                       # another module
+    assert refresh(tmp_path, modules) and not any(c.exists() for c in cached)

@@ -1,0 +1,39 @@
+"""Keep numba's on-disk cache of the compiled kernels consistent with their sources.
+
+numba keys each cached function by its own source file only, so a kernel that calls a function
+changed in another module keeps running the old code (seen while developing: the Hertzian kernel
+ran a superseded band product after `kernels.py` changed). On import, the cached kernels of all
+modules with compiled functions are dropped when any of their sources changed since the last
+import (a SHA-256 of the sources kept beside the cache). Installed releases are unaffected: all
+their files are new at once.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+from pathlib import Path
+
+log = logging.getLogger(__name__)
+
+PACKAGE = Path(__file__).parents[1]
+COMPILED = ("solver/banded.py", "solver/kernels.py", "solver/hertz.py", "postprocess.py")
+STAMP = "solver/__pycache__/ttbsense-kernels.sha256"
+
+
+def refresh(root: Path = PACKAGE, modules=COMPILED) -> bool:
+    """Drop the cached kernels if the compiled modules' sources changed; True if it did."""
+    try:
+        digest = hashlib.sha256(b"".join((root / m).read_bytes() for m in modules)).hexdigest()
+        stamp = root / STAMP
+        if stamp.is_file() and stamp.read_text() == digest:
+            return False
+        for m in modules:
+            for cached in ((root / m).parent / "__pycache__").glob(f"{Path(m).stem}.*.nb[ic]"):
+                cached.unlink(missing_ok=True)
+        stamp.parent.mkdir(parents=True, exist_ok=True)
+        stamp.write_text(digest)
+        log.debug("compiled-kernel cache dropped: the sources changed")
+        return True
+    except OSError:                   # read-only install: numba caches elsewhere, files all fresh
+        return False
