@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -192,18 +193,31 @@ def test_zero_phase_filter_equals_scipy_sosfiltfilt():
 
 
 def test_resampling_reads_samples_directly_when_the_rate_divides_the_solver_rate():
-    from scipy.interpolate import make_interp_spline
-
-    from ttbsense.sensors.chain import anti_alias_filter, resample, zero_phase
+    from ttbsense.sensors.chain import anti_alias_filter, resample
 
     t = 1e-3 * np.arange(3001)
-    x = np.vstack([np.sin(2 * np.pi * 3 * t), np.cos(2 * np.pi * 7 * t)])
-    sos = anti_alias_filter(1000.0, 200.0)
-    at = resample(t, x, sos)
+    x = np.vstack([np.sin(2 * np.pi * 3 * t), np.cos(2 * np.pi * 7 * t) + 5 * t])
+    at = resample(t, x, anti_alias_filter(1000.0, 200.0))
     nominal = np.arange(601) / 200.0
-    spline = make_interp_spline(t, zero_phase(sos, x).T, k=3)(nominal)
     direct = at(nominal, 200.0)                                  # every 5th solver sample
+    spline = at(nominal)                                         # the spline through them
     assert direct.shape == spline.shape == (601, 2)
     np.testing.assert_allclose(direct, spline, rtol=0, atol=1e-12)
-    off = nominal[:-1] + 1e-4                                    # off the grid: the spline
-    np.testing.assert_allclose(at(off), make_interp_spline(t, zero_phase(sos, x).T, k=3)(off), atol=1e-15)
+    inner = slice(10, -10)                                       # away from the edge transients
+    np.testing.assert_allclose(direct[inner, 0], np.sin(2 * np.pi * 3 * nominal[inner]), atol=2e-3)
+    np.testing.assert_allclose(direct[inner, 1], np.cos(2 * np.pi * 7 * nominal[inner]) + 5 * nominal[inner],
+                               atol=2e-3)
+    assert at(nominal[:-1] + 1e-4).shape == (600, 2)             # off the grid: the spline
+
+
+def test_slow_position_sensor_follows_the_train_despite_the_anti_alias_filter():
+    """GNSS at 1 Hz over a crossing of ~1.3 s: the filter's start and end transients must not bend
+    the position ramp (the trend is taken out before filtering and put back after)."""
+    from ttbsense.campaign import load_recipe, plan
+
+    sc = Scenario.from_dict(plan(load_recipe(Path(__file__).parents[1] / "datasets" / "smoke.toml"))[0].scenario)
+    r = simulate(sc)
+    o = {x.id: x for x in r.observations}["gnss"]
+    true = np.interp(o.t_s, r.t_s, r.vehicles[0].wheel_x_m[:, 0])
+    assert len(o.clean) >= 2 and np.ptp(true) > 30.0
+    np.testing.assert_allclose(o.clean, true, rtol=0, atol=1e-6)

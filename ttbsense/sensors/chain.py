@@ -93,8 +93,18 @@ def zero_phase(sos: np.ndarray, X: np.ndarray) -> np.ndarray:
 def resample(t_s: np.ndarray, X: np.ndarray, sos: np.ndarray):
     """Anti-alias (zero phase) the rows of X (m, nt) on the uniform solver times ``t_s``; returns
     ``at(times) -> (len(times), m)``: a cubic spline through the filtered samples, read directly
-    (no spline) at the sensor's nominal times t₀ + i/rate when the rate divides the solver rate."""
-    Y = zero_phase(sos, X) if len(sos) else X
+    (no spline) at the sensor's nominal times t₀ + i/rate when the rate divides the solver rate.
+
+    Each row's least-squares line is taken out before the filter and put back after (a line passes
+    a low-pass unchanged): a position that grows by v·T over a record a few filter lengths long
+    (GNSS at 1 Hz) would otherwise be bent by the filter's start and end transients."""
+    if len(sos):
+        tc = t_s - t_s.mean()
+        slope = (X @ tc) / (tc @ tc)
+        trend = X.mean(axis=1)[:, None] + slope[:, None] * tc[None, :]
+        Y = zero_phase(sos, X - trend) + trend
+    else:
+        Y = X
     spline = []
 
     def at(times: np.ndarray, rate_hz: float | None = None) -> np.ndarray:
