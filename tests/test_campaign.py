@@ -249,3 +249,18 @@ def test_a_manifest_without_parts_is_redone(serial, tmp_path):
     summary = generate(load_recipe(SMOKE), tmp_path, workers=1, progress=False)
     assert summary["failed"] == 0 and "part" in pq.read_table(tmp_path / "manifest.parquet").column_names
     assert data_bytes(tmp_path) == data_bytes(serial)
+
+
+def test_campaign_solves_skip_the_quasi_static_fields_and_nothing_else():
+    from ttbsense.scenario import Scenario
+    from ttbsense.simulation import CrossingRunner
+
+    sc = Scenario.from_dict({**plan(load_recipe(SMOKE))[0].scenario, "output": {"sections_m": [6.0]}})
+    full, lean = CrossingRunner().run(sc), CrossingRunner().run(sc, quasi_static=False)
+    assert lean.bridge.static_disp_m is None and lean.sections[0].static_bending_moment_Nm is None
+    np.testing.assert_array_equal(lean.bridge.accel_m_s2, full.bridge.accel_m_s2)
+    np.testing.assert_array_equal(lean.sections[0].bending_moment_Nm, full.sections[0].bending_moment_Nm)
+    for a, b in zip(lean.observations, full.observations):
+        np.testing.assert_array_equal(a.clean, b.clean)
+    assert lean.summary()["bridge"]["static_disp_min_m"] is None
+    assert full.summary()["bridge"]["static_disp_min_m"] < 0

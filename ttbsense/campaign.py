@@ -343,7 +343,8 @@ def run_task(task: Task, runner=None):
 
     try:
         sc = Scenario.from_dict(task.scenario)
-        r = (runner or CrossingRunner()).run(sc, observe_sensors=False)
+        r = (runner or CrossingRunner()).run(sc, observe_sensors=False,
+                                             quasi_static=bool(task.recording))  # not in the rows
         draws = observe_realisations(r, sc.sensors, task.sensor_seeds)
         if task.recording:
             from .writers.rerun import write_recording

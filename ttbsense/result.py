@@ -26,9 +26,9 @@ class BridgeResponse:
     accel_m_s2: np.ndarray
     bending_moment_Nm: np.ndarray
     shear_N: np.ndarray
-    static_disp_m: np.ndarray
-    static_bending_moment_Nm: np.ndarray
-    static_shear_N: np.ndarray
+    static_disp_m: np.ndarray | None              # quasi-static parts: None in campaign solves
+    static_bending_moment_Nm: np.ndarray | None   # (`CrossingRunner.run(quasi_static=False)`)
+    static_shear_N: np.ndarray | None
     frequencies_hz: np.ndarray        # bare beam on its supports
 
 
@@ -39,13 +39,13 @@ class SectionResponse:
 
     x_m: float
     disp_m: np.ndarray
-    static_disp_m: np.ndarray
+    static_disp_m: np.ndarray | None          # None when the solve skipped the quasi-static part
     vel_m_s: np.ndarray
     accel_m_s2: np.ndarray
     bending_moment_Nm: np.ndarray
-    static_bending_moment_Nm: np.ndarray
+    static_bending_moment_Nm: np.ndarray | None
     shear_N: np.ndarray
-    static_shear_N: np.ndarray
+    static_shear_N: np.ndarray | None
 
 
 @dataclass(frozen=True, eq=False)
@@ -170,7 +170,7 @@ class Result:
             "bridge": {
                 "length_m": float(x[-1]),
                 "disp_min_m": dmin, "disp_min_x_m": dmin_x,
-                "static_disp_min_m": float(b.static_disp_m.min()),
+                "static_disp_min_m": _min(b.static_disp_m),
                 "bending_moment_max_Nm": bmax, "bending_moment_max_x_m": bmax_x,
                 "accel_abs_max_m_s2": amax, "accel_abs_max_x_m": amax_x,
                 "shear_max_N": float(b.shear_N.max()), "shear_min_N": float(b.shear_N.min()),
@@ -180,9 +180,10 @@ class Result:
             "sections": [{
                 "x_m": s.x_m,
                 "disp_min_m": float(s.disp_m.min()),
-                "static_disp_min_m": float(s.static_disp_m.min()),
+                "static_disp_min_m": _min(s.static_disp_m),
                 "bending_moment_max_Nm": float(s.bending_moment_Nm.max()),
-                "static_bending_moment_max_Nm": float(s.static_bending_moment_Nm.max()),
+                "static_bending_moment_max_Nm": None if s.static_bending_moment_Nm is None
+                else float(s.static_bending_moment_Nm.max()),
                 "accel_abs_max_m_s2": float(np.abs(s.accel_m_s2).max()),
             } for s in self.sections],
             "separation_events": self.separation_events(),
@@ -211,3 +212,8 @@ def model_frequencies_hz(infra: Infrastructure, count: int = 3) -> np.ndarray:
     free = ~infra.fixed
     return lowest_frequencies_hz(infra.stiffness[free][:, free], infra.mass[free][:, free], count,
                                  infra.dof_x_m[free])
+
+
+def _min(x: np.ndarray | None) -> float | None:
+    """Minimum of a field that may be absent (quasi-static fields of campaign solves)."""
+    return None if x is None else float(x.min())

@@ -95,12 +95,14 @@ class CrossingRunner:
     def __init__(self):
         self._key, self._infra, self._cache = None, None, {}
 
-    def run(self, scenario: Scenario, *, observe_sensors: bool = True) -> Result:
+    def run(self, scenario: Scenario, *, observe_sensors: bool = True, quasi_static: bool = True) -> Result:
+        """One crossing; ``quasi_static=False`` leaves the quasi-static bridge fields (``static_*``)
+        as None, for campaign solves that do not keep them."""
         key = infrastructure_key(scenario)
         if key != self._key:
             self._key, self._infra, self._cache = key, None, {}
         try:
-            result = _simulate(scenario, observe_sensors, self._infra, self._cache)
+            result = _simulate(scenario, observe_sensors, self._infra, self._cache, quasi_static)
         except Exception:
             self._key, self._infra, self._cache = None, None, {}    # start afresh for the next one
             raise
@@ -116,7 +118,7 @@ def simulate_many(scenarios, *, observe_sensors: bool = True):
 
 
 def _simulate(scenario: Scenario, observe_sensors: bool, infra: Infrastructure | None,
-              cache: dict) -> Result:
+              cache: dict, quasi_static: bool = True) -> Result:
     start = time.perf_counter()
     model = build(scenario, infra)
     built = time.perf_counter()
@@ -129,9 +131,9 @@ def _simulate(scenario: Scenario, observe_sensors: bool, infra: Infrastructure |
     record = np.concatenate([infra.bridge.dof_w, infra.bridge.dof_theta, monitored.ravel(), sensor_dofs])
     raw = integrate_crossing(infra, model.train, model.profile, scenario.solver, record, cache)
     solved = time.perf_counter()
-    if "static_influence" not in cache:
+    if quasi_static and "static_influence" not in cache:
         cache["static_influence"] = static_influence(infra)
-    result = _package(model, raw, start, sensor_dofs, cache["static_influence"])
+    result = _package(model, raw, start, sensor_dofs, cache.get("static_influence"), quasi_static)
     if scenario.sensors and observe_sensors:
         result = dataclasses.replace(result, observations=observe(result, scenario.sensors,
                                                                   scenario.sensor_seed))
@@ -189,15 +191,18 @@ def _sleepers(infra: Infrastructure, raw: RawResponse, first: int,
 
 
 def _package(model: Model, raw: RawResponse, start: float, sensor_dofs=np.zeros(0, int),
-             influence: np.ndarray | None = None) -> Result:
+             influence: np.ndarray | None = None, quasi_static: bool = True) -> Result:
     infra = model.infrastructure
     beam = infra.bridge
     nb = beam.n_nodes
     w, th = raw.u[:, :nb].T, raw.u[:, nb:2 * nb].T
     bm, shear = moment_and_shear(beam, w, th)
-    sw, sth = quasi_static_bridge(infra, raw.wheels.dofs, raw.wheels.N, raw.static_wheel_load_N,
-                                  influence)
-    sbm, sshear = moment_and_shear(beam, sw, sth)
+    sw = sth = sbm = sshear = None
+    if quasi_static:
+        sw, sth = quasi_static_bridge(infra, raw.wheels.dofs, raw.wheels.N, raw.static_wheel_load_N,
+                                      influence)
+        sbm, sshear = moment_and_shear(beam, sw, sth)
+    static = (lambda f, *a: f(*a)) if quasi_static else (lambda f, *a: None)  # noqa: E731
     x0 = model.layout.bridge_start_m
     bridge = BridgeResponse(
         x_m=beam.node_x_m - x0, disp_m=w, rotation_rad=th, rotation_accel_rad_s2=raw.a[:, nb:2 * nb].T,
@@ -208,12 +213,12 @@ def _package(model: Model, raw: RawResponse, start: float, sensor_dofs=np.zeros(
     sections = tuple(
         SectionResponse(
             x_m=x, disp_m=hermite_at(beam, x + x0, w, th),
-            static_disp_m=hermite_at(beam, x + x0, sw, sth),
+            static_disp_m=static(hermite_at, beam, x + x0, sw, sth),
             vel_m_s=hermite_at(beam, x + x0, raw.v[:, :nb].T, raw.v[:, nb:2 * nb].T),
             accel_m_s2=hermite_at(beam, x + x0, raw.a[:, :nb].T, raw.a[:, nb:2 * nb].T),
             bending_moment_Nm=linear_at(bridge.x_m, x, bm),
-            static_bending_moment_Nm=linear_at(bridge.x_m, x, sbm),
-            shear_N=linear_at(bridge.x_m, x, shear), static_shear_N=linear_at(bridge.x_m, x, sshear))
+            static_bending_moment_Nm=static(linear_at, bridge.x_m, x, sbm),
+            shear_N=linear_at(bridge.x_m, x, shear), static_shear_N=static(linear_at, bridge.x_m, x, sshear))
         for x in model.scenario.sections_m)
     wh = raw.wheels
     on_bridge = (wh.x_m >= x0) & (wh.x_m <= x0 + model.layout.bridge_length_m)
