@@ -63,9 +63,10 @@ def _generate(args) -> int:
 
     recipe = load_recipe(args.recipe)
     info = validate(recipe, plan(recipe))
+    start_up = "" if args.workers <= 1 or args.scheduler else " plus ~3 s to start the workers"
     print(f"{recipe.name}: {info['crossings']} crossings from {info['solves']} solves; about "
-          f"{info['estimated_cpu_s'] / max(args.workers, 1):.0f} s on {args.workers} worker(s) and "
-          f"{info['estimated_bytes'] / 2**20:.0f} MiB of signals")
+          f"{info['estimated_cpu_s'] / max(args.workers, 1):.0f} s on {args.workers} worker(s){start_up} "
+          f"and {info['estimated_bytes'] / 2**20:.0f} MiB of signals")
     s = generate(recipe, args.out, workers=args.workers, scheduler=args.scheduler,
                  progress=not args.no_progress, recordings=args.recordings)
     rate = s["solves"] / s["seconds"] if s["seconds"] else float("nan")
