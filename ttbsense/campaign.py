@@ -408,6 +408,13 @@ def _chunks(recipe: Recipe, shard: list[Task]) -> list[list[Task]]:
     return out
 
 
+def _warm_up() -> None:
+    """Import what a worker needs (run in each new process while the recipe is validated)."""
+    from . import simulation  # noqa: F401
+    from .sensors import chain  # noqa: F401
+    from .writers import parquet  # noqa: F401
+
+
 def _executor(workers: int, scheduler: str | None):
     if scheduler:
         from dask.distributed import Client
@@ -453,21 +460,25 @@ def generate(recipe: Recipe, root, *, workers: int = 1, scheduler: str | None = 
     from tqdm import tqdm
 
     store = Store(root)
-    tasks = plan(recipe)
-    tasks = [dataclasses.replace(t, recording=(store.spec, f"recordings/crossing-{t.crossing_ids[0]:05d}.rrd"))
-             if t.solve < recordings else t for t in tasks]
-    info = validate(recipe, tasks)
-    log.info("recipe %s: %d solves, %d crossings", recipe.name, info["solves"], info["crossings"])
-    manifest = _read_manifest(store)
-    shards = [tasks[i:i + recipe.shard_size] for i in range(0, len(tasks), recipe.shard_size)]
-    specs = Scenario.from_dict(tasks[0].scenario).sensors
-    n_samples = info["n_samples"]
-    output = PartOutput(store.spec, dataset_card(recipe.name, [], specs, n_samples, {}, recipe.description),
-                        n_samples)
     mapper, closer = _executor(workers, scheduler)
-    start = time.perf_counter()
-    bar = tqdm(total=len(tasks), disable=not progress, unit="solve", desc=recipe.name)
+    bar = None
     try:
+        if scheduler is None and closer is not None:          # workers import while we validate
+            for _ in range(workers):
+                closer.submit(_warm_up)
+        tasks = plan(recipe)
+        tasks = [dataclasses.replace(t, recording=(store.spec, f"recordings/crossing-{t.crossing_ids[0]:05d}.rrd"))
+                 if t.solve < recordings else t for t in tasks]
+        info = validate(recipe, tasks)
+        log.info("recipe %s: %d solves, %d crossings", recipe.name, info["solves"], info["crossings"])
+        manifest = _read_manifest(store)
+        shards = [tasks[i:i + recipe.shard_size] for i in range(0, len(tasks), recipe.shard_size)]
+        specs = Scenario.from_dict(tasks[0].scenario).sensors
+        n_samples = info["n_samples"]
+        output = PartOutput(store.spec, dataset_card(recipe.name, [], specs, n_samples, {}, recipe.description),
+                            n_samples)
+        start = time.perf_counter()
+        bar = tqdm(total=len(tasks), disable=not progress, unit="solve", desc=recipe.name)
         for index, shard in enumerate(shards):
             name = f"shard-{index:05d}"
             if _complete(store, manifest, shard, name):
@@ -489,7 +500,8 @@ def generate(recipe: Recipe, root, *, workers: int = 1, scheduler: str | None = 
                     bar.update(1)
             _write_manifest(store, manifest)
     finally:
-        bar.close()
+        if bar is not None:
+            bar.close()
         if closer is not None:
             (closer.shutdown if hasattr(closer, "shutdown") else closer.close)()
     return _finish(recipe, store, specs, n_samples, {t.solve: manifest[t.solve] for t in tasks},
