@@ -110,13 +110,6 @@ class CrossingRunner:
         return result
 
 
-def simulate_many(scenarios, *, observe_sensors: bool = True):
-    """Results of several scenarios, in order, sharing what they can (`CrossingRunner`)."""
-    runner = CrossingRunner()
-    for scenario in scenarios:
-        yield runner.run(scenario, observe_sensors=observe_sensors)
-
-
 def _simulate(scenario: Scenario, observe_sensors: bool, infra: Infrastructure | None,
               cache: dict, quasi_static: bool = True) -> Result:
     start = time.perf_counter()
