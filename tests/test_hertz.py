@@ -453,7 +453,7 @@ def test_hertz_hanging_sleepers_without_the_stored_columns_agree(monkeypatch):
     import ttbsense.solver.coupled as coupled
 
     stored = simulate(_hanging_case("hertz", 0.001))
-    monkeypatch.setattr(coupled, "Z_CORRECTION_MAX_WHEELS", 0)
+    monkeypatch.setattr(coupled, "Z_CORRECTION_COST_RATIO", 0.0)
     solved = simulate(_hanging_case("hertz", 0.001))
     np.testing.assert_allclose(solved.bridge.disp_m, stored.bridge.disp_m, rtol=0, atol=1e-9 * 3.5e-5)
     np.testing.assert_allclose(solved.vehicles[0].contact_force_N, stored.vehicles[0].contact_force_N,

@@ -182,3 +182,10 @@ def test_the_kernel_cache_is_dropped_when_any_compiled_source_changes(tmp_path):
     assert not refresh(tmp_path, modules) and all(c.exists() for c in cached)   # unchanged
     (tmp_path / "solver/kernels.py").write_text("x = 2\n")                       # another module
     assert refresh(tmp_path, modules) and not any(c.exists() for c in cached)
+
+
+def test_the_kernel_cache_watches_every_module_with_kernels():
+    from ttbsense.solver._kernel_cache import compiled_modules
+
+    assert compiled_modules() == ["postprocess.py", "solver/banded.py", "solver/compliance.py",
+                                  "solver/hertz.py", "solver/kernels.py"]

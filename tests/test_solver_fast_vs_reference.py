@@ -25,8 +25,15 @@ def short_case(**solver):
 
 
 @pytest.mark.parametrize("solver", [{}, {"interaction": False}, {"newmark": "damped"},
-                                    {"ttb2d_compat": True}])
-def test_fast_solver_equals_full_reassembly(solver):
+                                    {"ttb2d_compat": True}, "second solve"])
+def test_fast_solver_equals_full_reassembly(solver, monkeypatch):
+    """Each option, and the second solve per step that replaces the stored-column correction
+    when that costs more (long trains)."""
+    if solver == "second solve":
+        import ttbsense.solver.coupled as coupled
+
+        monkeypatch.setattr(coupled, "Z_CORRECTION_COST_RATIO", 0.0)
+        solver = {}
     sc = short_case(**solver)
     fast = simulate(sc)
     model = build(sc)

@@ -12,18 +12,26 @@ from __future__ import annotations
 
 import hashlib
 import logging
+import re
 from pathlib import Path
 
 log = logging.getLogger(__name__)
 
 PACKAGE = Path(__file__).parents[1]
-COMPILED = ("solver/banded.py", "solver/kernels.py", "solver/hertz.py", "postprocess.py")
+KERNEL = re.compile(r"^@numba\.njit", re.MULTILINE)
 STAMP = "solver/__pycache__/ttbsense-kernels.sha256"
 
 
-def refresh(root: Path = PACKAGE, modules=COMPILED) -> bool:
+def compiled_modules(root: Path = PACKAGE) -> list[str]:
+    """The package's modules with numba kernels (relative paths, sorted)."""
+    return sorted(str(p.relative_to(root)) for p in root.rglob("*.py")
+                  if KERNEL.search(p.read_text(encoding="utf-8")))
+
+
+def refresh(root: Path = PACKAGE, modules=None) -> bool:
     """Drop the cached kernels if the compiled modules' sources changed; True if it did."""
     try:
+        modules = compiled_modules(root) if modules is None else modules
         digest = hashlib.sha256(b"".join((root / m).read_bytes() for m in modules)).hexdigest()
         stamp = root / STAMP
         if stamp.is_file() and stamp.read_text() == digest:

@@ -21,15 +21,14 @@ from ..model import Infrastructure
 from ..vehicle import GRAVITY_M_S2, VehicleModel, rigid_ground_state, static_wheel_loads_N
 from .banded import factorize, narrow_ordering
 from .banded import band_solve_multi
-from .kernels import (ACTIVE_SET_MAX_ITERATIONS, compliance_rows, full_band, integrate,
-                      schur_matrices)
+from .compliance import ColumnWindows, column_windows
+from .kernels import ACTIVE_SET_MAX_ITERATIONS, full_band, integrate, schur_matrices
 from .newmark import newmark_constants, scheme, time_grid
 
 log = logging.getLogger(__name__)
 
 DIVERGENCE_FACTOR = 1e3               # |contact force| beyond this × the static load = diverged
-Z_CORRECTION_MAX_BYTES = 64 * 2**20   # keep A₀⁻¹ columns in memory below this size
-Z_CORRECTION_MAX_WHEELS = 12          # beyond this a second solve is cheaper than the columns
+Z_CORRECTION_COST_RATIO = 6.0   # a second solve costs ~9 (measured) window entries per DOF
 
 
 @dataclass(frozen=True)
@@ -269,20 +268,16 @@ class InfrastructureOperators:
     m_band: np.ndarray
     c_band: np.ndarray
     run_cols: np.ndarray        # permuted DOFs of the running beam (w, θ of every node)
-    run_local: np.ndarray       # natural DOF -> index among the running-beam DOFs
 
-    def compliance(self) -> np.ndarray:
-        """A₀⁻¹ columns at the running-beam DOFs, as rows (n_run, n) in permuted order."""
-        return compliance_rows(self.fac.rows, self.fac.cols, self.fac.inv_diag, self.run_cols)
+    def compliance(self) -> ColumnWindows:
+        """A₀⁻¹ columns at the running-beam DOFs, each over its window (`compliance`)."""
+        return column_windows(self.fac.rows, self.fac.cols, self.fac.inv_diag, self.run_cols)
 
-    def correction(self, zc: np.ndarray, n_wheels: int):
-        """(use_z, z_rows, z_index): keep the columns for the per-step correction when cheaper
-        than a second solve and small enough."""
-        z_index = np.zeros(len(self.run_local), np.int64)
-        if n_wheels <= Z_CORRECTION_MAX_WHEELS and zc.nbytes <= Z_CORRECTION_MAX_BYTES:
-            z_index[self.run_cols] = np.arange(len(self.run_cols))
-            return True, zc, z_index
-        return False, np.zeros((1, 1)), z_index
+
+def use_correction(z: ColumnWindows | None, n_wheels: int) -> bool:
+    """Correct with the stored A₀⁻¹ columns when cheaper than a second solve: nw·(mean
+    window) below Z_CORRECTION_COST_RATIO·n (e.g. 4 or 32 wheels on a 50 m bridge: yes)."""
+    return z is not None and n_wheels * z.mean_length <= Z_CORRECTION_COST_RATIO * len(z.index)
 
 
 def infrastructure_operators(infra: Infrastructure, nm: np.ndarray) -> InfrastructureOperators:
@@ -290,22 +285,20 @@ def infrastructure_operators(infra: Infrastructure, nm: np.ndarray) -> Infrastru
           + sp.diags(infra.fixed.astype(float)))
     fac = factorize(A0, narrow_ordering(A0, infra.dof_x_m))
     run_dofs = np.concatenate([infra.running.dof_w, infra.running.dof_theta])
-    run_local = np.zeros(infra.n_dofs, np.int64)
-    run_local[run_dofs] = np.arange(len(run_dofs))
     return InfrastructureOperators(fac, full_band(infra.mass, fac.perm, fac.bandwidth),
                                    full_band(infra.damping, fac.perm, fac.bandwidth),
-                                   fac.inverse_perm[run_dofs], run_local)
+                                   fac.inverse_perm[run_dofs])
 
 
 @dataclass(frozen=True, eq=False)
 class SharedOperators:
     """Everything of a solve that depends only on the infrastructure and Δt: the factorised
-    effective matrix, its A₀⁻¹ columns at the running beam (``zc``) and the unilateral
+    effective matrix, its windowed A₀⁻¹ columns at the running beam (``z``) and the unilateral
     (hanging-sleeper) supports with their A₀⁻¹ columns ``zh`` and Ghh = hᵀA₀⁻¹h."""
 
     nm: np.ndarray
     ops: InfrastructureOperators
-    zc: np.ndarray | None
+    z: ColumnWindows | None
     h_dofs: np.ndarray          # (nh, 2) permuted
     h_k: np.ndarray
     h_c: np.ndarray
@@ -389,7 +382,8 @@ def crossing_arrays(infra: Infrastructure, train: Train, profile: Profile, setti
     H = B @ veh_ainv @ B.T
     dofs_p = inv[wheels.dofs]
     if settings.interaction:
-        S = schur_matrices(shared.zc, ops.run_local[wheels.dofs], dofs_p, wheels.N, W, E, kappa, H)
+        z = shared.z
+        S = schur_matrices(z.rows, z.index, dofs_p, wheels.N, W, E, kappa, H)
         s_inv = np.linalg.inv(S)
     else:
         s_inv = np.zeros((1, nw, nw))
@@ -419,8 +413,7 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
     c = crossing_arrays(infra, train, profile, settings, t_s, shared)
     t_schur = clock()
     fac = shared.ops.fac
-    use_z, z_rows, z_index = (shared.ops.correction(shared.zc, train.n_wheels) if settings.interaction
-                              else (False, np.zeros((1, 1)), np.zeros(infra.n_dofs, np.int64)))
+    z = shared.z if settings.interaction else ColumnWindows.empty(infra.n_dofs)
     nt, nw, nh = len(t_s), train.n_wheels, len(shared.h_k)
     rec = np.asarray(record_dofs, np.int64)
     out = _outputs(nt, len(rec), train.n_dofs, nw, nh)
@@ -430,7 +423,8 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
               c.dofs_p, c.wheels.N, c.wheels.dN, c.wheels.d2N, c.W, c.E,
               c.wheels.r_m, c.wheels.r_dot_m_s, c.wheels.r_ddot_m_s2,
               c.wheel_mass, c.kp, c.cp, c.wheel_map, c.loads, c.veh_mass, c.veh_damp, c.veh_ainv,
-              c.veh_gravity, settings.interaction, c.s_inv, z_rows, z_index, use_z,
+              c.veh_gravity, settings.interaction, c.s_inv, z.rows, z.lo, z.hi, z.index,
+              use_correction(shared.z, nw),
               shared.h_dofs, shared.h_k, shared.h_c, shared.h_gap, shared.zh, shared.Ghh,
               c.closed0.copy(), c.H, u, q, fac.inverse_perm[rec], *out)
     t_end = clock()

@@ -24,7 +24,8 @@ import scipy.sparse.linalg as spla
 from ..vehicle import GRAVITY_M_S2, static_wheel_loads_N
 from .banded import band_solve
 from .kernels import (ACTIVE_SET_MAX_ITERATIONS, _advance, _dot4, _matvec, _predict, _record_state,
-                      _record_supports, _resolve, _step_arrays, _support_loads, _support_update)
+                      _record_supports, _resolve, _step_arrays, _support_loads, _support_update,
+                      _z_correct)
 
 log = logging.getLogger(__name__)
 
@@ -64,7 +65,7 @@ def wheel_vehicle_matrices(train):
 
 
 @numba.njit(cache=True)
-def point_compliance(z_rows, row_of, col_of, N):
+def point_compliance(z_rows, z_index, dofs, N):
     """G(t) = NᵀA₀⁻¹N (nt, nw, nw): rail deflection at wheel i per unit load at wheel j.
 
     Formed directly: as S − I from the Schur matrices it would lose the ~9 digits by which
@@ -77,9 +78,10 @@ def point_compliance(z_rows, row_of, col_of, N):
             for j in range(nw):
                 acc = 0.0
                 for a in range(4):
+                    row = z_rows[z_index[dofs[n, i, a]]]
                     za = 0.0
                     for b in range(4):
-                        za += z_rows[row_of[n, i, a], col_of[n, j, b]] * N[n, j, b]
+                        za += row[dofs[n, j, b]] * N[n, j, b]
                     acc += N[n, i, a] * za
                 G[n, i, j] = acc
     return G
@@ -162,7 +164,7 @@ def _contact_with_supports(step, y, Bh, dofs, N0, a1, delta0, Cmat, CH, F, h_dof
 @numba.njit(cache=True)
 def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, r, rd, rdd,
                     CH, wheel_index, veh_mass, veh_damp, veh_ainv, veh_gravity, Cveh, G_nn, c_local,
-                    z_rows, z_index, use_z, h_dofs, h_k, h_c, h_gap, zh, Ghh, closed, u, q, F,
+                    z_rows, z_lo, z_hi, z_index, use_z, h_dofs, h_k, h_c, h_gap, zh, Ghh, closed, u, q, F,
                     rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd, out_z, out_zd, out_zdd,
                     out_force, out_hforce, out_hclosed, out_iterations):
     """Newmark stepping with Hertzian contact; q holds vehicle and wheel DOFs; ``closed`` is the
@@ -199,20 +201,7 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
                 if passes > ACTIVE_SET_MAX_ITERATIONS:
                     capped += 1
             if use_z:
-                for i in range(nw):
-                    d = dofs[step, i]
-                    for b in range(4):
-                        coef = N0[step, i, b] * F[i]
-                        if coef != 0.0:
-                            row = z_rows[z_index[d[b]]]
-                            for j in range(n):
-                                y[j] -= coef * row[j]
-                for k in range(nh):
-                    ck = beta[k] - t[k]
-                    if ck != 0.0:
-                        zk = zh[k]
-                        for j in range(n):
-                            y[j] += ck * zk[j]
+                _z_correct(step, y, F, t, beta, dofs, N0, z_rows, z_lo, z_hi, z_index, zh, True)
             else:
                 _resolve(step, rhs, y, work, rows, cols, inv_diag, F, t, beta, dofs, N0, h_dofs,
                          True)
@@ -285,7 +274,7 @@ def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
 
     from .banded import factorize, narrow_ordering
     from .coupled import (RawResponse, _with_supports, cached_operators, unilateral_supports,
-                          wheel_kinematics)
+                          use_correction, wheel_kinematics)
     from .newmark import newmark_constants, scheme, time_grid
 
     clock = time.perf_counter
@@ -321,8 +310,8 @@ def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
     dofs_p = inv[wheels.dofs]
     t_factor = clock()
 
-    G_nn = point_compliance(shared.zc, ops.run_local[wheels.dofs], dofs_p, wheels.N)
-    use_z, z_rows, z_index = ops.correction(shared.zc, nw)
+    z = shared.z
+    G_nn = point_compliance(z.rows, z.index, dofs_p, wheels.N)
     Av_inv = np.linalg.inv(K + nm[0] * M + nm[1] * C)
     Cveh = np.ascontiguousarray(Av_inv[np.ix_(wheel_index, wheel_index)])
     t_schur = clock()
@@ -342,7 +331,8 @@ def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
     capped = integrate_hertz(
         fac.rows, fac.cols, fac.inv_diag, ops.m_band, ops.c_band, nm, dofs_p, wheels.N, wheels.dN,
         wheels.d2N, wheels.r_m, wheels.r_dot_m_s, wheels.r_ddot_m_s2, CH, wheel_index, M, C, Av_inv,
-        f, Cveh, G_nn, c_local, z_rows, z_index, use_z, shared.h_dofs, shared.h_k, shared.h_c,
+        f, Cveh, G_nn, c_local, z.rows, z.lo, z.hi, z.index, use_correction(z, nw), shared.h_dofs,
+        shared.h_k, shared.h_c,
         shared.h_gap, shared.zh, shared.Ghh, closed0.copy(), u, q, F, inv[rec], out["u"], out["v"],
         out["a"], outq["q"], outq["qd"], outq["qdd"], outw["z"], outw["zd"], outw["zdd"], outw["F"],
         hforce, hclosed, iterations)

@@ -18,13 +18,15 @@ import numba
 import numpy as np
 
 from .banded import band_solve, band_solve_multi
+from .compliance import subtract_columns4
 
 
 @numba.njit(cache=True)
-def schur_matrices(z_rows, row_of, col_of, N0, W, E, kappa, H):
+def schur_matrices(z_rows, z_index, dofs, N0, W, E, kappa, H):
     """S(t) = I + WᵀZP − diag(κ)·H·EᵀZP for every step; shapes (nt, nw, nw).
 
-    Z entries come from ``z_rows[row_of[dof], col_of[dof]]`` (A₀⁻¹ columns stored as rows).
+    Z entries come from the A₀⁻¹ columns ``z_rows[z_index[dof]]`` (`compliance.ColumnWindows`)
+    at the permuted DOFs ``dofs`` under the wheels.
     """
     nt, nw, _ = N0.shape
     S = np.zeros((nt, nw, nw))
@@ -36,9 +38,10 @@ def schur_matrices(z_rows, row_of, col_of, N0, W, E, kappa, H):
                 gw = 0.0
                 ge = 0.0
                 for a in range(4):
+                    row = z_rows[z_index[dofs[n, i, a]]]
                     za = 0.0
                     for b in range(4):
-                        za += z_rows[row_of[n, i, a], col_of[n, j, b]] * N0[n, j, b]
+                        za += row[dofs[n, j, b]] * N0[n, j, b]
                     gw += W[n, i, a] * za
                     ge += E[n, i, a] * za
                 Gw[i, j] = gw
@@ -305,22 +308,19 @@ def _add_wheel_loads(step, rhs, fq, Ah, Bh, Bq, speed, gravity, dofs, N0, N1, r,
 
 
 @numba.njit(cache=True)
-def _z_correct(step, y, s, t, beta, dofs, N0, z_rows, z_index, zh, coupled):
-    """y −= Σ_i s_i·A₀⁻¹N_i − Σ_k (β_k − t_k)·A₀⁻¹h_k from the stored A₀⁻¹ columns."""
+def _z_correct(step, y, s, t, beta, dofs, N0, z_rows, z_lo, z_hi, z_index, zh, coupled):
+    """y −= Σ_i s_i·A₀⁻¹N_i − Σ_k (β_k − t_k)·A₀⁻¹h_k from the stored A₀⁻¹ columns (each wheel's
+    over the windows of its element's DOFs, `compliance`)."""
     n = y.shape[0]
     if coupled:
+        coef = np.empty(4)
+        c = np.empty(4, np.int64)
         for i in range(dofs.shape[1]):
-            d = dofs[step, i]
-            c0 = N0[step, i, 0] * s[i]
-            c1 = N0[step, i, 1] * s[i]
-            c2 = N0[step, i, 2] * s[i]
-            c3 = N0[step, i, 3] * s[i]
-            r0 = z_rows[z_index[d[0]]]
-            r1 = z_rows[z_index[d[1]]]
-            r2 = z_rows[z_index[d[2]]]
-            r3 = z_rows[z_index[d[3]]]
-            for j in range(n):
-                y[j] -= c0 * r0[j] + c1 * r1[j] + c2 * r2[j] + c3 * r3[j]
+            for b in range(4):
+                coef[b] = N0[step, i, b] * s[i]
+                c[b] = z_index[dofs[step, i, b]]
+            if coef[0] != 0.0 or coef[1] != 0.0 or coef[2] != 0.0 or coef[3] != 0.0:
+                subtract_columns4(y, coef, z_rows, z_lo, z_hi, c)
     for k in range(zh.shape[0]):
         ck = beta[k] - t[k]
         if ck != 0.0:
@@ -378,7 +378,7 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
               dofs, N0, N1, N2, W, E, r, rd, rdd,
               wheel_mass, kp, cp, wheel_map, static_load,
               veh_mass, veh_damp, veh_ainv, veh_gravity,
-              coupled, s_inv, z_rows, z_index, use_z,
+              coupled, s_inv, z_rows, z_lo, z_hi, z_index, use_z,
               h_dofs, h_k, h_c, h_gap, zh, Ghh, closed, H,
               u, q, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
               out_z, out_zd, out_zdd, out_force, out_hforce, out_hclosed, out_passes):
@@ -416,7 +416,7 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
                 step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv, zq, H, s_inv,
                 coupled, h_dofs, h_k, h_c, h_gap, zh, Ghh, closed, s, t, beta)
             if use_z:
-                _z_correct(step, y, s, t, beta, dofs, N0, z_rows, z_index, zh, coupled)
+                _z_correct(step, y, s, t, beta, dofs, N0, z_rows, z_lo, z_hi, z_index, zh, coupled)
             else:
                 _resolve(step, rhs, y, work, rows, cols, inv_diag, s, t, beta, dofs, N0, h_dofs,
                          coupled)
