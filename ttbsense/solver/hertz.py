@@ -23,9 +23,9 @@ import scipy.sparse.linalg as spla
 
 from ..vehicle import GRAVITY_M_S2, static_wheel_loads_N
 from .banded import band_solve
-from .kernels import (ACTIVE_SET_MAX_ITERATIONS, _advance, _dot4, _matvec, _predict, _record_state,
-                      _record_supports, _resolve, _step_arrays, _support_loads, _support_update,
-                      _z_correct)
+from .kernels import (ACTIVE_SET_MAX_ITERATIONS, _advance, _advance_vehicle, _dot4, _matvec,
+                      _predict, _record_state, _record_supports, _resolve, _step_arrays,
+                      _support_loads, _support_update, _z_correct)
 
 log = logging.getLogger(__name__)
 
@@ -173,8 +173,12 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
     nt, nw, _ = dofs.shape
     n = u.shape[0]
     nh = h_dofs.shape[0]
-    (v, a, qd, qdd, Ah_pad, Bh_pad, Ah, Bh, rhs, y, work, Aq, Bq, fq, tmp, zq, t,
-     beta) = _step_arrays(n, q.shape[0], nh, m_band.shape[0])
+    a0, a1 = nm[0], nm[1]
+    (qd, qdd, Ah_pad, Bh_pad, Ah, Bh, rhs, y, work, Aq, Bq, fq, tmp, zq, t,
+     beta) = _step_arrays(u, q.shape[0], nh, m_band.shape[0])
+    for i in range(n):                          # at rest: u̇ = ü = 0
+        Ah[i] = a0 * u[i]
+        Bh[i] = a1 * u[i]
     delta0 = np.zeros(nw)
     Cmat = np.zeros((nw, nw))
     capped = 0
@@ -182,8 +186,10 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
         if step > 0:
             _predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_mass,
                      veh_damp, veh_gravity, fq, tmp)
-            for i in range(n):
-                y[i] = rhs[i]
+            if use_z:
+                y = rhs                 # solved in place: rhs is not needed again this step
+            else:
+                y[:] = rhs
             band_solve(rows, cols, inv_diag, y, work)
             _matvec(veh_ainv, fq, zq)
             for i in range(nw):
@@ -208,20 +214,18 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
             for i in range(nw):
                 fq[wheel_index[i]] += F[i]
             _matvec(veh_ainv, fq, tmp)
-            _advance(nm, y, u, v, a, Ah, Bh, tmp, q, qd, qdd, Aq, Bq)
-        else:
-            for i in range(n):                      # predictors of the first step (v = a = 0)
-                Ah[i] = nm[0] * u[i]
-                Bh[i] = nm[1] * u[i]
-        _record_state(step, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
-                      out_qdd)
+            _advance_vehicle(nm, tmp, q, qd, qdd, Aq, Bq)
+        _record_state(step, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q,
+                      out_qd, out_qdd)
         for i in range(nw):
             w = wheel_index[i]
             out_z[step, i] = q[w]
             out_zd[step, i] = qd[w]
             out_zdd[step, i] = qdd[w]
             out_force[step, i] = -F[i]          # TTB-2D sign: negative = compression
-        _record_supports(step, u, v, h_dofs, h_k, h_c, h_gap, closed, out_hforce, out_hclosed)
+        _record_supports(step, y, Ah, Bh, a0, a1, h_dofs, h_k, h_c, h_gap, closed, out_hforce,
+                         out_hclosed)
+        _advance(nm, y, Ah, Bh)
     return capped
 
 

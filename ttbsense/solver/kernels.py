@@ -109,8 +109,31 @@ def _support_update(hTu, hB, h_k, h_c, h_gap, a1, closed):
 
 
 @numba.njit(cache=True)
+def _coupling_scratch(nw, nh, nq):
+    """Work arrays of `_solve_coupling`, allocated once per crossing: e_w, e_e, R_s, S⁻¹R_s (nw),
+    t_q, t_h (nq)."""
+    return np.zeros(nw), np.zeros(nw), np.zeros(nw), np.zeros(nw), np.zeros(nq), np.zeros(nq)
+
+
+@numba.njit(cache=True)
+def _wheel_residual(ewp, eep, wheel_map, kp, cp, a1, veh_ainv, zq, tq, th, Rs):
+    """Right-hand side of the wheel Schur system: R_i = e_w,i − κ_i·b_iᵀ(z_q + A_v⁻¹·Σ_j b_j e_e,j)."""
+    nw, nq = wheel_map.shape
+    tq[:] = 0.0
+    for i in range(nw):
+        for c in range(nq):
+            tq[c] += wheel_map[i, c] * eep[i]
+    _matvec(veh_ainv, tq, th)
+    for i in range(nw):
+        hq = 0.0
+        for c in range(nq):
+            hq += wheel_map[i, c] * (zq[c] + th[c])
+        Rs[i] = ewp[i] - (kp[i] + a1 * cp[i]) * hq
+
+
+@numba.njit(cache=True)
 def _solve_coupling(step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv, zq, H,
-                    s_inv, coupled, h_dofs, h_k, h_c, h_gap, zh, Ghh, closed, s, t, beta):
+                    s_inv, coupled, h_dofs, h_k, h_c, h_gap, zh, Ghh, closed, s, t, beta, scratch):
     """Wheel Schur unknowns s and hanging-support forces t of one step, by active set.
 
     A closed support adds κ_h·h hᵀ (κ_h = k + γc/(βΔt), h = e_sleeper − e_below) to the
@@ -121,14 +144,16 @@ def _solve_coupling(step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv
     """
     nw = dofs.shape[1]
     nh = h_dofs.shape[0]
-    nq = zq.shape[0]
-    ew = np.zeros(nw)
-    ee = np.zeros(nw)
+    ew, ee, Rs, SiR, tq, th = scratch
     if coupled:
         for i in range(nw):
             d = dofs[step, i]
             ew[i] = _dot4(W[step, i], y, d)
             ee[i] = _dot4(E[step, i], y, d)
+        if nh == 0:                                 # wheels only: one pass, no allocation
+            _wheel_residual(ew, ee, wheel_map, kp, cp, a1, veh_ainv, zq, tq, th, Rs)
+            _matvec(s_inv[step], Rs, s)
+            return 1
     eh = np.zeros(nh)
     hB = np.zeros(nh)
     Gwh = np.zeros((nw, nh))
@@ -144,32 +169,15 @@ def _solve_coupling(step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv
                 Geh[i, k] = _dot4(E[step, i], zh[k], d)
                 Gnh[i, k] = _dot4(N0[step, i], zh[k], d)
     kappa_h = np.zeros(nh)
-    tq = np.zeros(nq)
-    th = np.zeros(nq)
-    Rs = np.zeros(nw)
-    SiR = np.zeros(nw)
     SiX = np.zeros((nw, nh))
     passes = 0
     for passes in range(1, ACTIVE_SET_MAX_ITERATIONS + 2):
         _support_loads(closed, hB, h_k, h_c, h_gap, a1, beta, kappa_h)
         ehp = eh + Ghh @ beta
         if coupled:
-            ewp = ew + Gwh @ beta
-            eep = ee + Geh @ beta
-            tq[:] = 0.0
-            for i in range(nw):
-                for c in range(nq):
-                    tq[c] += wheel_map[i, c] * eep[i]
-            _matvec(veh_ainv, tq, th)
-            for i in range(nw):
-                hq = 0.0
-                for c in range(nq):
-                    hq += wheel_map[i, c] * (zq[c] + th[c])
-                Rs[i] = ewp[i] - (kp[i] + a1 * cp[i]) * hq
-            SiR = s_inv[step] @ Rs
-            if nh == 0:
-                s[:] = SiR
-                return passes
+            _wheel_residual(ew + Gwh @ beta, ee + Geh @ beta, wheel_map, kp, cp, a1, veh_ainv, zq,
+                            tq, th, Rs)
+            _matvec(s_inv[step], Rs, SiR)
             X = Gwh - (kp + a1 * cp)[:, None] * (H @ Geh)
             SiX = s_inv[step] @ X
             A = np.eye(nh) + kappa_h[:, None] * (Ghh - Gnh.T @ SiX)
@@ -188,31 +196,43 @@ def _solve_coupling(step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv
 
 
 @numba.njit(cache=True, inline="always")
-def _record_state(n, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd):
+def _state_at(y, Ah, Bh, a0, a1, d):
+    """(u, u̇, ü) of DOF d from the new displacements y and the step's predictors Â, B̂:
+    u̇ = a1·u − B̂, ü = a0·u − Â (the Newmark update, done where it is read)."""
+    u = y[d]
+    return u, a1 * u - Bh[d], a0 * u - Ah[d]
+
+
+@numba.njit(cache=True, inline="always")
+def _record_state(n, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
+                  out_qdd):
     """Step n of the recorded infrastructure DOFs (u, u̇, ü at ``rec_dofs``) and vehicle DOFs."""
     for k in range(rec_dofs.shape[0]):
-        out_u[n, k] = u[rec_dofs[k]]
-        out_v[n, k] = v[rec_dofs[k]]
-        out_a[n, k] = a[rec_dofs[k]]
+        out_u[n, k], out_v[n, k], out_a[n, k] = _state_at(y, Ah, Bh, a0, a1, rec_dofs[k])
     out_q[n] = q
     out_qd[n] = qd
     out_qdd[n] = qdd
 
 
 @numba.njit(cache=True)
-def _record(n, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
+def _record(n, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
             dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp, wheel_map,
             coupled, static_load, out_z, out_zd, out_zdd, out_force):
-    _record_state(n, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd)
+    _record_state(n, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
+                  out_qdd)
     for i in range(dofs.shape[1]):
-        d = dofs[n, i]
-        w0 = N0[n, i]
-        w1 = N1[n, i]
-        w2 = N2[n, i]
-        z = _dot4(w0, u, d) + r[n, i]
-        zd = _dot4(w0, v, d) + speed * _dot4(w1, u, d) + rd[n, i]
-        zdd = (_dot4(w0, a, d) + 2.0 * speed * _dot4(w1, v, d)
-               + speed * speed * _dot4(w2, u, d) + rdd[n, i])
+        z0 = v0 = a0_ = u1 = v1 = u2 = 0.0
+        for b in range(4):
+            ub, vb, ab = _state_at(y, Ah, Bh, a0, a1, dofs[n, i, b])
+            z0 += N0[n, i, b] * ub
+            v0 += N0[n, i, b] * vb
+            a0_ += N0[n, i, b] * ab
+            u1 += N1[n, i, b] * ub
+            v1 += N1[n, i, b] * vb
+            u2 += N2[n, i, b] * ub
+        z = z0 + r[n, i]
+        zd = v0 + speed * u1 + rd[n, i]
+        zdd = a0_ + 2.0 * speed * v1 + speed * speed * u2 + rdd[n, i]
         out_z[n, i] = z
         out_zd[n, i] = zd
         out_zdd[n, i] = zdd
@@ -245,35 +265,39 @@ def _predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_ma
 
 
 @numba.njit(cache=True)
-def _advance(nm, y, u, v, a, Ah, Bh, q_new, q, qd, qdd, Aq, Bq):
-    """Newmark update to the new displacements (y infrastructure, q_new vehicles):
-    v = a1·u − B̂, a = a0·u − Â; then the predictors Â, B̂ of the next step."""
-    a0, a1, a2, a3, a4, a5 = nm[0], nm[1], nm[2], nm[3], nm[4], nm[5]
+def _advance_vehicle(nm, q_new, q, qd, qdd, Aq, Bq):
+    """Vehicle Newmark update to q_new: q̇ = a1·q − B̂_q, q̈ = a0·q − Â_q."""
+    a0, a1 = nm[0], nm[1]
     for c in range(q.shape[0]):
         qc = q_new[c]
         qd[c] = a1 * qc - Bq[c]
         qdd[c] = a0 * qc - Aq[c]
         q[c] = qc
-    for i in range(u.shape[0]):
+
+
+@numba.njit(cache=True)
+def _advance(nm, y, Ah, Bh):
+    """Predictors Â, B̂ of the next step from the new displacements y (in place): with
+    u̇ = a1·u − B̂ and ü = a0·u − Â, Â = a0·u + a2·u̇ + a3·ü and B̂ = a1·u − a4·u̇ − a5·ü.
+    Velocities and accelerations are not stored: `_state_at` forms them where they are read."""
+    a0, a1, a2, a3, a4, a5 = nm[0], nm[1], nm[2], nm[3], nm[4], nm[5]
+    for i in range(y.shape[0]):
         ui = y[i]
         vi = a1 * ui - Bh[i]
         ai = a0 * ui - Ah[i]
-        u[i] = ui
-        v[i] = vi
-        a[i] = ai
         Ah[i] = a0 * ui + a2 * vi + a3 * ai
         Bh[i] = a1 * ui - a4 * vi - a5 * ai
 
 
 @numba.njit(cache=True)
-def _record_supports(n, u, v, h_dofs, h_k, h_c, h_gap, closed, out_force, out_closed):
+def _record_supports(n, y, Ah, Bh, a0, a1, h_dofs, h_k, h_c, h_gap, closed, out_force, out_closed):
     # Unilateral support force (compression positive) k·p + c·ṗ while closed, p = −(Δu + g).
     for k in range(h_dofs.shape[0]):
         out_closed[n, k] = closed[k]
         if closed[k]:
-            p = -(u[h_dofs[k, 0]] - u[h_dofs[k, 1]] + h_gap[k])
-            pd = -(v[h_dofs[k, 0]] - v[h_dofs[k, 1]])
-            out_force[n, k] = h_k[k] * p + h_c[k] * pd
+            u0, v0, _ = _state_at(y, Ah, Bh, a0, a1, h_dofs[k, 0])
+            u1, v1, _ = _state_at(y, Ah, Bh, a0, a1, h_dofs[k, 1])
+            out_force[n, k] = h_k[k] * -(u0 - u1 + h_gap[k]) + h_c[k] * -(v0 - v1)
         else:
             out_force[n, k] = 0.0
 
@@ -358,17 +382,18 @@ def _vehicle_solve(step, y, fq, E, dofs, wheel_map, veh_ainv, q_new, coupled):
 
 
 @numba.njit(cache=True)
-def _step_arrays(n, nq, nh, band_rows):
-    """Zeroed state and work vectors of a time loop (n infrastructure DOFs, nq vehicle DOFs,
-    nh unilateral supports, ``band_rows`` = 2K + 1 diagonals of the M and C bands):
-    v, a (infrastructure velocity and acceleration), q̇, q̈; the predictors Â, B̂ padded by K
-    zeros at both ends for `_band_matvec` and their unpadded views; rhs, y, work (n);
+def _step_arrays(u, nq, nh, band_rows):
+    """Zeroed work vectors of a time loop from the initial displacements u (n infrastructure
+    DOFs; nq vehicle DOFs, nh unilateral supports, ``band_rows`` = 2K + 1 diagonals of the M and
+    C bands): q̇, q̈; the predictors Â = a0·u, B̂ = a1·u (at rest) are set by the caller, padded
+    by K zeros at both ends for `_band_matvec`, and their unpadded views; rhs, y (= u), work (n);
     Aq, Bq, fq, tmp, zq (nq); t, β (nh: support unknowns and loads)."""
+    n = u.shape[0]
     K = (band_rows - 1) // 2
     Ah_pad = np.zeros(n + 2 * K)
     Bh_pad = np.zeros(n + 2 * K)
-    return (np.zeros(n), np.zeros(n), np.zeros(nq), np.zeros(nq), Ah_pad, Bh_pad,
-            Ah_pad[K:K + n], Bh_pad[K:K + n], np.zeros(n), np.zeros(n), np.zeros(n),
+    return (np.zeros(nq), np.zeros(nq), Ah_pad, Bh_pad, Ah_pad[K:K + n], Bh_pad[K:K + n],
+            np.zeros(n), u.copy(), np.zeros(n),
             np.zeros(nq), np.zeros(nq), np.zeros(nq), np.zeros(nq), np.zeros(nq),
             np.zeros(nh), np.zeros(nh))
 
@@ -385,47 +410,51 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
     """Run all steps from the initial state (u, q; zero velocity and acceleration).
 
     u: infrastructure DOFs in the banded ordering; q: all vehicle DOFs (block-diagonal
-    veh_* matrices); wheel_map: (nw, nq) rows b_i in the global vehicle numbering.
+    veh_* matrices, updated in place); wheel_map: (nw, nq) rows b_i in the global vehicle
+    numbering. The infrastructure state between steps is (y, Â, B̂) only (`_advance`).
     """
-    a0, a1, a2, a3, a4, a5 = nm[0], nm[1], nm[2], nm[3], nm[4], nm[5]
+    a0, a1 = nm[0], nm[1]
     nt, nw, _ = dofs.shape
     n = u.shape[0]
     nh = h_dofs.shape[0]
-    (v, a, qd, qdd, Ah_pad, Bh_pad, Ah, Bh, rhs, y, work, Aq, Bq, fq, tmp, zq, t,
-     beta) = _step_arrays(n, q.shape[0], nh, m_band.shape[0])
+    (qd, qdd, Ah_pad, Bh_pad, Ah, Bh, rhs, y, work, Aq, Bq, fq, tmp, zq, t,
+     beta) = _step_arrays(u, q.shape[0], nh, m_band.shape[0])
+    for i in range(n):                  # at rest: u̇ = a1·u − B̂ = 0, ü = a0·u − Â = 0
+        Ah[i] = a0 * u[i]
+        Bh[i] = a1 * u[i]
     s = np.zeros(nw)
-    _record(0, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
-            dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp, wheel_map,
-            coupled, static_load, out_z, out_zd, out_zdd, out_force)
-    _record_supports(0, u, v, h_dofs, h_k, h_c, h_gap, closed, out_hforce, out_hclosed)
-    for i in range(n):
-        Ah[i] = a0 * u[i] + a2 * v[i] + a3 * a[i]
-        Bh[i] = a1 * u[i] - a4 * v[i] - a5 * a[i]
-    for step in range(1, nt):
-        _predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_mass, veh_damp,
-                 veh_gravity, fq, tmp)
-        _add_wheel_loads(step, rhs, fq, Ah, Bh, Bq, speed, gravity, dofs, N0, N1, r, rd, rdd,
-                         wheel_mass, kp, cp, wheel_map, static_load, coupled)
-        for i in range(n):
-            y[i] = rhs[i]
-        band_solve(rows, cols, inv_diag, y, work)
-        if coupled or nh > 0:
-            if coupled:
-                _matvec(veh_ainv, fq, zq)
-            out_passes[step] = _solve_coupling(
-                step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv, zq, H, s_inv,
-                coupled, h_dofs, h_k, h_c, h_gap, zh, Ghh, closed, s, t, beta)
-            if use_z:
-                _z_correct(step, y, s, t, beta, dofs, N0, z_rows, z_lo, z_hi, z_index, zh, coupled)
+    scratch = _coupling_scratch(nw, nh, q.shape[0])
+    for step in range(nt):
+        if step > 0:
+            _predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_mass,
+                     veh_damp, veh_gravity, fq, tmp)
+            _add_wheel_loads(step, rhs, fq, Ah, Bh, Bq, speed, gravity, dofs, N0, N1, r, rd, rdd,
+                             wheel_mass, kp, cp, wheel_map, static_load, coupled)
+            if use_z or not (coupled or nh > 0):
+                y = rhs                 # solved in place: rhs is not needed again this step
             else:
-                _resolve(step, rhs, y, work, rows, cols, inv_diag, s, t, beta, dofs, N0, h_dofs,
-                         coupled)
-        _vehicle_solve(step, y, fq, E, dofs, wheel_map, veh_ainv, tmp, coupled)
-        _advance(nm, y, u, v, a, Ah, Bh, tmp, q, qd, qdd, Aq, Bq)
-        _record(step, u, v, a, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
+                y[:] = rhs
+            band_solve(rows, cols, inv_diag, y, work)
+            if coupled or nh > 0:
+                if coupled:
+                    _matvec(veh_ainv, fq, zq)
+                out_passes[step] = _solve_coupling(
+                    step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv, zq, H, s_inv,
+                    coupled, h_dofs, h_k, h_c, h_gap, zh, Ghh, closed, s, t, beta, scratch)
+                if use_z:
+                    _z_correct(step, y, s, t, beta, dofs, N0, z_rows, z_lo, z_hi, z_index, zh,
+                               coupled)
+                else:
+                    _resolve(step, rhs, y, work, rows, cols, inv_diag, s, t, beta, dofs, N0,
+                             h_dofs, coupled)
+            _vehicle_solve(step, y, fq, E, dofs, wheel_map, veh_ainv, tmp, coupled)
+            _advance_vehicle(nm, tmp, q, qd, qdd, Aq, Bq)
+        _record(step, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
                 out_qdd, dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp,
                 wheel_map, coupled, static_load, out_z, out_zd, out_zdd, out_force)
-        _record_supports(step, u, v, h_dofs, h_k, h_c, h_gap, closed, out_hforce, out_hclosed)
+        _record_supports(step, y, Ah, Bh, a0, a1, h_dofs, h_k, h_c, h_gap, closed, out_hforce,
+                         out_hclosed)
+        _advance(nm, y, Ah, Bh)
 
 
 @numba.njit(cache=True)
