@@ -5,7 +5,8 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -42,15 +43,19 @@ class Profile:
     elevation_m: np.ndarray
     source: str  # e.g. "psd:FRA6", "file:path", "smooth"
     seed: int | None = None
-    _pchip: PchipInterpolator = field(init=False, repr=False)
-    _cubic: CubicSpline = field(init=False, repr=False)
 
     def __post_init__(self):
         x, h = _grid(self.x_m, self.elevation_m, "profile.x_m", "profile.elevation_m")
         object.__setattr__(self, "x_m", x)
         object.__setattr__(self, "elevation_m", h)
-        object.__setattr__(self, "_pchip", PchipInterpolator(x, h, extrapolate=False))
-        object.__setattr__(self, "_cubic", CubicSpline(x, h, extrapolate=False))
+
+    @cached_property
+    def _pchip(self) -> PchipInterpolator:
+        return PchipInterpolator(self.x_m, self.elevation_m, extrapolate=False)
+
+    @cached_property
+    def _cubic(self) -> CubicSpline:
+        return CubicSpline(self.x_m, self.elevation_m, extrapolate=False)
 
     def evaluate(self, x, derivative: int = 0, method: str = "pchip") -> np.ndarray:
         """r(x) [m], dr/dx [-] or d²r/dx² [1/m] at x [m].
@@ -68,6 +73,23 @@ class Profile:
         if derivative:
             return np.where((x < x0) | (x > x1), 0.0, inside)
         return np.where(x <= x0, self.elevation_m[0], np.where(x >= x1, self.elevation_m[-1], inside))
+
+    def evaluate_all(self, x, method: str = "pchip") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(r, dr/dx, d²r/dx²) at x, as `evaluate` gives them, locating each point once: on its
+        piece [x_i, x_i+1) with d = x − x_i, r = ((c₀d + c₁)d + c₂)d + c₃."""
+        require(method in ("pchip", "cubic"), "method", method, "'pchip' or 'cubic'")
+        x = np.asarray(x, dtype=float)
+        pp = self._pchip if method == "pchip" else self._cubic
+        breaks, c = pp.x, pp.c
+        i = np.clip(np.searchsorted(breaks, x, side="right") - 1, 0, len(breaks) - 2)
+        d = np.clip(x, breaks[0], breaks[-1]) - breaks[i]
+        c0, c1, c2, c3 = c[0, i], c[1, i], c[2, i], c[3, i]
+        off = (x < breaks[0]) | (x > breaks[-1])
+        r = np.where(x <= breaks[0], self.elevation_m[0],
+                     np.where(x >= breaks[-1], self.elevation_m[-1], ((c0 * d + c1) * d + c2) * d + c3))
+        r1 = np.where(off, 0.0, (3.0 * c0 * d + 2.0 * c1) * d + c2)
+        r2 = np.where(off, 0.0, 6.0 * c0 * d + 2.0 * c1)
+        return r, r1, r2
 
 
 def _positive(value, field_name: str) -> float:

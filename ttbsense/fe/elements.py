@@ -62,15 +62,16 @@ def hermite(xi_m: np.ndarray, length_m: np.ndarray, derivative: int = 0) -> np.n
     """
     x = np.asarray(xi_m, float)
     a = np.broadcast_to(np.asarray(length_m, float), x.shape)
+    b = a - x
+    a2 = a * a
+    a3 = a2 * a
     if derivative == 0:
-        cols = ((a + 2 * x) * (a - x) ** 2 / a**3, x * (a - x) ** 2 / a**2,
-                x**2 * (3 * a - 2 * x) / a**3, -(x**2) * (a - x) / a**2)
+        cols = ((a + 2 * x) * b * b / a3, x * b * b / a2, x * x * (3 * a - 2 * x) / a3, -(x * x) * b / a2)
     elif derivative == 1:
-        cols = (-6 * x * (a - x) / a**3, 1 - x * (4 * a - 3 * x) / a**2,
-                6 * x * (a - x) / a**3, -x * (2 * a - 3 * x) / a**2)
+        six = 6 * x * b / a3
+        cols = (-six, 1 - x * (4 * a - 3 * x) / a2, six, -x * (2 * a - 3 * x) / a2)
     elif derivative == 2:
-        cols = (12 * x / a**3 - 6 / a**2, 6 * x / a**2 - 4 / a,
-                6 / a**2 - 12 * x / a**3, 6 * x / a**2 - 2 / a)
+        cols = (12 * x / a3 - 6 / a2, 6 * x / a2 - 4 / a, 6 / a2 - 12 * x / a3, 6 * x / a2 - 2 / a)
     elif derivative == 3:
         one = np.ones_like(x)
         cols = (12 / a**3 * one, 6 / a**2 * one, -12 / a**3 * one, 6 / a**2 * one)

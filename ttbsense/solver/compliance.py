@@ -31,7 +31,7 @@ class ColumnWindows:
     index: np.ndarray
 
     @classmethod
-    def empty(cls, n: int) -> "ColumnWindows":
+    def empty(cls, n: int) -> ColumnWindows:
         """No stored columns (moving forces, or a second solve instead of the correction)."""
         z = np.zeros(1, np.int64)
         return cls(np.zeros((1, 1)), z, z, np.full(n, -1, np.int64))

@@ -22,7 +22,7 @@ from ..vehicle import GRAVITY_M_S2, VehicleModel, rigid_ground_state, static_whe
 from .banded import factorize, narrow_ordering
 from .banded import band_solve_multi
 from .compliance import ColumnWindows, column_windows
-from .kernels import ACTIVE_SET_MAX_ITERATIONS, full_band, integrate, schur_matrices
+from .kernels import ACTIVE_SET_MAX_ITERATIONS, full_band, integrate, schur_inverses
 from .newmark import newmark_constants, scheme, time_grid
 
 log = logging.getLogger(__name__)
@@ -154,18 +154,17 @@ def wheel_kinematics(infra: Infrastructure, train: Train, t_s: np.ndarray, profi
     dofs, (N, dN, d2N), on_beam = beam.probes(x, (0, 1, 2))
     free = ~infra.fixed[dofs]
     N, dN, d2N = N * free, dN * free, d2N * free
-    method = "pchip" if compat else "cubic"
-    r = profile.evaluate(x, 0, method)
     if compat:
         # TTB-2D: backward differences in time, then each wheel's profile shifted to start at 0.
+        r = profile.evaluate(x, 0, "pchip")
         dt = t_s[1] - t_s[0]
         rd = np.vstack([r[1:2] - r[:1], np.diff(r, axis=0)]) / dt
         rdd = np.vstack([rd[1:2] - rd[:1], np.diff(rd, axis=0)]) / dt
         r = (r - r[:1]) * on_beam
         rd, rdd = rd * on_beam, rdd * on_beam
     else:
-        rd = v * profile.evaluate(x, 1, method)
-        rdd = v * v * profile.evaluate(x, 2, method)
+        r, r1, r2 = profile.evaluate_all(x, "cubic")
+        rd, rdd = v * r1, v * v * r2
     if train.defects:
         from ..defects import add_defects
 
@@ -215,31 +214,48 @@ def _with_supports(solve, K: sp.spmatrix, f: np.ndarray, supports, n_total: int)
     raise RuntimeError("static state: the hanging-sleeper contact did not settle in 50 passes")
 
 
+def static_stiffness(infra: Infrastructure) -> sp.csr_matrix:
+    """K₀ = K with unit diagonal entries at the fixed DOFs (whose rows and columns are zero)."""
+    return (infra.stiffness + sp.diags(infra.fixed.astype(float))).tocsr()
+
+
 def _static_state(infra: Infrastructure, train: Train, wheels: Wheels, settings: SolverSettings,
-                  loads: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                  loads: np.ndarray, K0_factor=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Initial displacements (u, q): static equilibrium under gravity at the first step.
 
     Coupled: K_s = [K_v, −k_p b Nᵀ; −k_p N bᵀ, K + k_p N Nᵀ], loads f_v + k_p r b and
     (m_w g − k_p r)·N (TTB-2D §8.6, without the convective terms). Moving forces: the track under
     the static wheel loads (TTB-2D starts it undeformed; so does ttb2d_compat).
+    ``K0_factor``: a factorised K₀ (`banded.BandedCholesky`) shared by the crossings of this
+    infrastructure; without hanging sleepers the wheels then enter by their small Schur system
+    (`_static_with_factor`); otherwise (and without a factor) the whole system is solved sparse.
     """
     n = infra.n_dofs
     nq = train.n_dofs
-    K0 = infra.stiffness + sp.diags(infra.fixed.astype(float))
+    K0 = static_stiffness(infra)
     q0 = np.concatenate([rigid_ground_state(veh) for veh in train.vehicles])
     d, N, r = wheels.dofs[0], wheels.N[0], wheels.r_m[0]
     supports = unilateral_supports(infra)
+    fast = K0_factor is not None and len(supports[1]) == 0
     solve = lambda K, f: spla.spsolve(K.tocsc(), f)  # noqa: E731
     if not settings.interaction:
         if settings.ttb2d_compat:
             return np.zeros(n), q0, np.zeros(len(supports[1]), bool)
         f = np.zeros(n)
         np.add.at(f, d, N * loads[:, None])
+        if fast:
+            return K0_factor.solve(f), q0, np.zeros(0, bool)
         u, closed = _with_supports(solve, K0, f, supports, n)
         return u, q0, closed
     kp = train.per_wheel("primary_stiffness_N_m")
     mw = train.per_wheel("wheelset_mass_kg")
     B = train.wheel_map()                                               # (nw, nq)
+    f_u = np.zeros(n)
+    np.add.at(f_u, d, N * (mw * GRAVITY_M_S2 - kp * r)[:, None])
+    f_q = np.concatenate([veh.gravity_load_N for veh in train.vehicles]) + B.T @ (kp * r)
+    if fast:
+        u, q = _static_with_factor(K0_factor, d, N, kp, B, train.block("stiffness"), f_u, f_q)
+        return u, q, np.zeros(0, bool)
     qcol = np.broadcast_to(n + np.arange(nq), B.shape)
     nw = len(kp)
     rr = [np.repeat(d, 4, 1), np.repeat(d, nq, 1), np.repeat(qcol, 4, 1)]
@@ -252,11 +268,25 @@ def _static_state(infra: Infrastructure, train: Train, wheels: Wheels, settings:
          (np.concatenate([x.ravel() for x in rr]), np.concatenate([x.ravel() for x in cc]))),
         shape=(n + nq, n + nq))
     Ks = sp.block_diag([K0, sp.csr_matrix(train.block("stiffness"))]) + coupling
-    f = np.zeros(n + nq)
-    np.add.at(f, d, N * (mw * GRAVITY_M_S2 - kp * r)[:, None])
-    f[n:] = np.concatenate([veh.gravity_load_N for veh in train.vehicles]) + B.T @ (kp * r)
-    sol, closed = _with_supports(solve, Ks, f, supports, n + nq)
+    sol, closed = _with_supports(solve, Ks, np.concatenate([f_u, f_q]), supports, n + nq)
     return sol[:n], sol[n:], closed
+
+
+def _static_with_factor(K0_factor, dofs, N, kp, B, Kv, f_u, f_q):
+    """[K₀ + P·k_p·Pᵀ, −P·k_p·B; −Bᵀ·k_p·Pᵀ, K_v]·[u; q] = [f_u; f_q] from K₀'s factor, with
+    P = [N_1 … N_nw]: with s = Pᵀu (rail under the wheels) and G = PᵀK₀⁻¹P,
+    (I + G·k_p)·s − G·k_p·B·q = PᵀK₀⁻¹f_u and −Bᵀ·k_p·s + K_v·q = f_q; then
+    u = K₀⁻¹f_u − K₀⁻¹P·k_p·(s − B·q). nw + 1 banded solves and a (nw + nq) dense one."""
+    n, nw = len(f_u), len(kp)
+    P = np.zeros((n, nw))
+    np.add.at(P, (dofs, np.broadcast_to(np.arange(nw)[:, None], dofs.shape)), N)
+    Z = K0_factor.solve(np.column_stack([f_u, P]))
+    u_f, ZP = Z[:, 0], Z[:, 1:]
+    Gk = (P.T @ ZP) * kp[None, :]
+    A = np.block([[np.eye(nw) + Gk, -Gk @ B], [-B.T * kp[None, :], Kv]])
+    sol = np.linalg.solve(A, np.concatenate([P.T @ u_f, f_q]))
+    s, q = sol[:nw], sol[nw:]
+    return u_f - ZP @ (kp * (s - B @ q)), q
 
 
 @dataclass(frozen=True, eq=False)
@@ -293,8 +323,9 @@ def infrastructure_operators(infra: Infrastructure, nm: np.ndarray) -> Infrastru
 @dataclass(frozen=True, eq=False)
 class SharedOperators:
     """Everything of a solve that depends only on the infrastructure and Δt: the factorised
-    effective matrix, its windowed A₀⁻¹ columns at the running beam (``z``) and the unilateral
-    (hanging-sleeper) supports with their A₀⁻¹ columns ``zh`` and Ghh = hᵀA₀⁻¹h."""
+    effective matrix, its windowed A₀⁻¹ columns at the running beam (``z``), the unilateral
+    (hanging-sleeper) supports with their A₀⁻¹ columns ``zh`` and Ghh = hᵀA₀⁻¹h, and the
+    factorised static stiffness K₀ for the initial states (None if K₀ is singular)."""
 
     nm: np.ndarray
     ops: InfrastructureOperators
@@ -305,6 +336,7 @@ class SharedOperators:
     h_gap: np.ndarray
     zh: np.ndarray              # (nh, n)
     Ghh: np.ndarray             # (nh, nh)
+    static: object = None       # banded.BandedCholesky of K₀
 
 
 def shared_operators(infra: Infrastructure, nm: np.ndarray, interaction: bool = True) -> SharedOperators:
@@ -320,8 +352,12 @@ def shared_operators(infra: Infrastructure, nm: np.ndarray, interaction: bool = 
     band_solve_multi(fac.rows, fac.cols, fac.inv_diag, Bh)
     zh = np.ascontiguousarray(Bh.T)                            # A₀⁻¹(e_sleeper − e_below)
     Ghh = np.ascontiguousarray(zh[:, h_dofs[:, 0]] - zh[:, h_dofs[:, 1]]).T.copy()
+    try:
+        static = factorize(static_stiffness(infra), fac.perm)   # A₀'s ordering bands K₀ too
+    except np.linalg.LinAlgError:
+        static = None
     return SharedOperators(nm, ops, ops.compliance() if interaction else None,
-                           h_dofs, h_k, h_c, h_gap, zh, Ghh)
+                           h_dofs, h_k, h_c, h_gap, zh, Ghh, static)
 
 
 def cached_operators(infra: Infrastructure, settings: SolverSettings, dt: float, nm: np.ndarray,
@@ -375,7 +411,7 @@ def crossing_arrays(infra: Infrastructure, train: Train, profile: Profile, setti
     nw = train.n_wheels
     loads = -np.concatenate([static_wheel_loads_N(veh) for veh in train.vehicles])
     W, E, kappa, mw, kp, cp = _coupling_vectors(wheels, train, nm)
-    u0, q0, closed0 = _static_state(infra, train, wheels, settings, loads)
+    u0, q0, closed0 = _static_state(infra, train, wheels, settings, loads, shared.static)
     Mv, Cv = train.block("mass"), train.block("damping")
     veh_ainv = np.linalg.inv(train.block("stiffness") + nm[0] * Mv + nm[1] * Cv)
     B = train.wheel_map()
@@ -383,8 +419,7 @@ def crossing_arrays(infra: Infrastructure, train: Train, profile: Profile, setti
     dofs_p = inv[wheels.dofs]
     if settings.interaction:
         z = shared.z
-        S = schur_matrices(z.rows, z.index, dofs_p, wheels.N, W, E, kappa, H)
-        s_inv = np.linalg.inv(S)
+        s_inv = schur_inverses(z.rows, z.index, dofs_p, wheels.N, W, E, kappa, H)
     else:
         s_inv = np.zeros((1, nw, nw))
     return CrossingArrays(t_s, x_front, wheels, dofs_p, W, E, mw, kp, cp, B, loads, Mv, Cv, veh_ainv,

@@ -18,7 +18,6 @@ import math
 import numba
 import numpy as np
 import scipy.linalg
-import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..vehicle import GRAVITY_M_S2, static_wheel_loads_N
@@ -276,9 +275,8 @@ def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
     crossing (bonded or Hertzian) of ``infra`` at the same Δt and scheme."""
     import time
 
-    from .banded import factorize, narrow_ordering
-    from .coupled import (RawResponse, _with_supports, cached_operators, unilateral_supports,
-                          use_correction, wheel_kinematics)
+    from .coupled import (RawResponse, _with_supports, cached_operators, static_stiffness,
+                          unilateral_supports, use_correction, wheel_kinematics)
     from .newmark import newmark_constants, scheme, time_grid
 
     clock = time.perf_counter
@@ -286,20 +284,24 @@ def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
     lay = infra.layout
     t_s = time_grid(lay.travel_m, train.speed_m_s, settings.max_frequency_hz, settings.dt_s)
     nm = newmark_constants(*scheme(settings.newmark), t_s[1] - t_s[0])
+    shared = cached_operators(infra, settings, t_s[1] - t_s[0], nm, cache)
+    ops = shared.ops
+    fac, inv = ops.fac, ops.fac.inverse_perm
+    t_factor = clock()
     x_front, wheels = wheel_kinematics(infra, train, t_s, profile, False)
+    dofs_p = inv[wheels.dofs]
     nw = train.n_wheels
     CH = np.full(nw, settings.hertz_coefficient_N_m1_5 or zhai_chen_coefficient(settings.wheel_radius_m))
     M, C, K, f, wheel_index = wheel_vehicle_matrices(train)
     loads = -np.concatenate([static_wheel_loads_N(veh) for veh in train.vehicles])
 
-    K0 = infra.stiffness + sp.diags(infra.fixed.astype(float))
     supports = unilateral_supports(infra)
-    if len(supports[1]):            # hanging sleepers: active set on their supports (coupled)
+    if len(supports[1]) or shared.static is None:   # hanging sleepers: active set (coupled)
         def K0_solve(f):
-            return _with_supports(lambda A, b: spla.spsolve(A.tocsc(), b), K0, f, supports,
-                                  infra.n_dofs)[0]
+            return _with_supports(lambda A, b: spla.spsolve(A.tocsc(), b), static_stiffness(infra),
+                                  f, supports, infra.n_dofs)[0]
     else:
-        K0_solve = factorize(K0, narrow_ordering(K0, infra.dof_x_m)).solve
+        K0_solve = shared.static.solve
     free = ~infra.fixed[wheels.dofs[0]]
     c_local = local_compliance(infra, wheels)
     u0, q0, F0 = static_contact(K0_solve, infra.n_dofs, wheels.dofs[0], wheels.N[0] * free,
@@ -307,12 +309,6 @@ def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
     sd, _, _, gap = supports
     closed0 = -(u0[sd[:, 0]] - u0[sd[:, 1]] + gap) > 0      # as the static active set ends
     t_setup = clock()
-
-    shared = cached_operators(infra, settings, t_s[1] - t_s[0], nm, cache)
-    ops = shared.ops
-    fac, inv = ops.fac, ops.fac.inverse_perm
-    dofs_p = inv[wheels.dofs]
-    t_factor = clock()
 
     z = shared.z
     G_nn = point_compliance(z.rows, z.index, dofs_p, wheels.N)
@@ -353,5 +349,5 @@ def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
         dt_s=t_s[1] - t_s[0], n_dofs=infra.n_dofs + len(q0), bandwidth=fac.bandwidth,
         support_force_N=hforce, support_closed=hclosed,
         active_set_passes=iterations,
-        timings_s={"setup": t_setup - t0, "factorize": t_factor - t_setup,
-                   "schur": t_schur - t_factor, "integrate": t_end - t_schur})
+        timings_s={"factorize": t_factor - t0, "setup": t_setup - t_factor,
+                   "schur": t_schur - t_setup, "integrate": t_end - t_schur})

@@ -22,14 +22,15 @@ from .compliance import subtract_columns4
 
 
 @numba.njit(cache=True)
-def schur_matrices(z_rows, z_index, dofs, N0, W, E, kappa, H):
-    """S(t) = I + WᵀZP − diag(κ)·H·EᵀZP for every step; shapes (nt, nw, nw).
+def schur_inverses(z_rows, z_index, dofs, N0, W, E, kappa, H):
+    """S(t)⁻¹ for every step, S = I + WᵀZP − diag(κ)·H·EᵀZP; shape (nt, nw, nw).
 
     Z entries come from the A₀⁻¹ columns ``z_rows[z_index[dof]]`` (`compliance.ColumnWindows`)
     at the permuted DOFs ``dofs`` under the wheels.
     """
     nt, nw, _ = N0.shape
     S = np.zeros((nt, nw, nw))
+    G = np.zeros((nw, 2 * nw))
     Gw = np.zeros((nw, nw))
     Ge = np.zeros((nw, nw))
     for n in range(nt):
@@ -52,7 +53,36 @@ def schur_matrices(z_rows, z_index, dofs, N0, W, E, kappa, H):
                 for k in range(nw):
                     acc -= kappa[i] * H[i, k] * Ge[k, j]
                 S[n, i, j] = acc + (1.0 if i == j else 0.0)
+        _invert(S[n], G)
     return S
+
+
+@numba.njit(cache=True)
+def _invert(A, G):
+    """A ← A⁻¹ by Gauss–Jordan with partial pivoting on G = [A | I] (work array (m, 2m))."""
+    m = A.shape[0]
+    G[:, :m] = A
+    G[:, m:] = 0.0
+    for i in range(m):
+        G[i, m + i] = 1.0
+    for k in range(m):
+        p = k
+        for i in range(k + 1, m):
+            if abs(G[i, k]) > abs(G[p, k]):
+                p = i
+        if p != k:
+            for j in range(2 * m):
+                G[k, j], G[p, j] = G[p, j], G[k, j]
+        d = 1.0 / G[k, k]
+        for j in range(2 * m):
+            G[k, j] *= d
+        for i in range(m):
+            if i != k:
+                f = G[i, k]
+                if f != 0.0:
+                    for j in range(2 * m):
+                        G[i, j] -= f * G[k, j]
+    A[:, :] = G[:, m:]
 
 
 def compliance_rows(rows, cols, inv_diag, dofs, chunk: int = 64) -> np.ndarray:
