@@ -35,20 +35,21 @@ def _moment_and_shear(a, EI_ends, w, theta, moment, shear):
     mr = wr * EI_ends[:, 1]
     for t in range(nt):
         wt, tt, mt, st = w[t], theta[t], moment[t], shear[t]
-        for i in range(n_el + 1):
-            mt[i] = 0.0
-            st[i] = 0.0
+        m_prev = 0.0                              # the previous element's share of node e
+        s_prev = 0.0
         for e in range(n_el):
             dw = p[e] * (wt[e + 1] - wt[e])
             t1 = tt[e]
             t2 = tt[e + 1]
             c0 = dw - q1[e] * t1 - q2[e] * t2
             c1 = -dw + q2[e] * t1 + q1[e] * t2
-            mt[e] += ml[e] * c0
-            mt[e + 1] += mr[e] * c1
             v = vm[e] * (c1 - c0) + vd[e] * (c0 + c1)
-            st[e] += wl[e] * v
-            st[e + 1] += wr[e] * v
+            mt[e] = m_prev + ml[e] * c0
+            st[e] = s_prev + wl[e] * v
+            m_prev = mr[e] * c1
+            s_prev = wr[e] * v
+        mt[n_el] = m_prev
+        st[n_el] = s_prev
 
 
 def moment_and_shear(beam: Beam, w: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -126,12 +126,14 @@ class Scenario:
 
         return None if self.source is None else tomli_w.dumps(self.source)
 
-    def digest(self) -> str:
-        """SHA-256 of the scenario's full SI description (stable across runs)."""
+    def digest(self, description: dict | None = None) -> str:
+        """SHA-256 of the scenario's full SI description (stable across runs); ``description``:
+        its `to_dict` if already at hand."""
         import hashlib
         import json
 
-        return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True, default=str).encode()).hexdigest()
+        data = self.to_dict() if description is None else description
+        return hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()
 
     @classmethod
     def from_dict(cls, data: dict[str, Any], base_dir: Path | None = None) -> Scenario:

@@ -24,6 +24,8 @@ class BandedCholesky:
 
     ``rows[j + K, k] = L[j, j−k]/L[j, j]`` and ``cols[j + K, k] = L[j+k, j]/L[j, j]`` for
     k = 1…K (zero padded), with K the smallest of UNROLLED ≥ kd (else kd); ``inv_diag[j] = 1/L[j, j]``.
+    ``step_rows``, ``step_cols``: what the per-step `band_solve` takes (for K = 6 the two-ahead
+    sweeps of `two_ahead`, else rows and cols).
     """
 
     perm: np.ndarray
@@ -33,6 +35,8 @@ class BandedCholesky:
     cols: np.ndarray
     inv_diag: np.ndarray
     lapack_band: np.ndarray   # LAPACK lower band storage, for multi-RHS solves
+    step_rows: np.ndarray
+    step_cols: np.ndarray
 
     def solve_permuted(self, b: np.ndarray) -> np.ndarray:
         """Solve with right-hand sides already in permuted order, (n,) or (n, k)."""
@@ -87,7 +91,26 @@ def factorize(A: sp.spmatrix, perm: np.ndarray | None = None) -> BandedCholesky:
         cols[j[: n - k] + K, k] = c[k, : n - k] * inv_diag[: n - k]  # L[j+k, j] / L[j, j]
     inverse = np.empty_like(perm)
     inverse[perm] = np.arange(n)
-    return BandedCholesky(perm, inverse, kd, rows, cols, inv_diag, c)
+    step = (two_ahead(rows[K:]), two_ahead(cols[K:][::-1])) if K == 6 else (rows, cols)
+    return BandedCholesky(perm, inverse, kd, rows, cols, inv_diag, c, *step)
+
+
+def two_ahead(taps: np.ndarray) -> np.ndarray:
+    """Coefficients of a 6-tap sweep z_i = β_i − Σ_{k=1…6} t_{i,k}·z_{i−k} (``taps[i, k]``, sweep
+    order) with z_{i−1} substituted: z_i = β_i − t_{i,1}·β_{i−1} − Σ_{k=2…7} m_{i,k}·z_{i−k},
+    m_{i,k} = t_{i,k} − t_{i,1}·t_{i−1,k−1} (t_{·,7} = 0). Returns [0, t_{i,1}, m_{i,2…7}] (n, 8).
+
+    No unknown then waits on the one just before it, so consecutive pairs are computed side by
+    side (`_sweep_two_ahead`): the sweep's chain of dependent operations is half as long.
+    """
+    t = np.zeros((taps.shape[0], 8))
+    t[:, :7] = taps
+    prev = np.zeros_like(t)
+    prev[1:] = t[:-1]
+    out = np.zeros_like(t)
+    out[:, 1] = t[:, 1]
+    out[:, 2:8] = t[:, 2:8] - t[:, 1:2] * prev[:, 1:7]
+    return out
 
 
 @numba.njit(cache=True, fastmath=True)
@@ -112,26 +135,36 @@ def _solve_unrolled(rows, cols, inv_diag, b, work):
         b[j] = yj
 
 
-@numba.njit(cache=True)
-def _solve_unrolled6(rows, cols, inv_diag, b, work):
-    # As `_solve_unrolled` for bandwidths up to 6 (the standard track): two loads and FMAs fewer
-    # per unknown.
-    n = b.shape[0]
-    K = rows.shape[1] - 1
-    y1 = y2 = y3 = y4 = y5 = y6 = 0.0
-    for j in range(n):
-        r = rows[j + K]
-        t = (r[6] * y6 + r[5] * y5) + (r[4] * y4 + r[3] * y3) + r[2] * y2
-        yj = (b[j] * inv_diag[j] - t) - r[1] * y1
-        y6, y5, y4, y3, y2, y1 = y5, y4, y3, y2, y1, yj
-        work[j] = yj
-    y1 = y2 = y3 = y4 = y5 = y6 = 0.0
-    for j in range(n - 1, -1, -1):
-        c = cols[j + K]
-        t = (c[6] * y6 + c[5] * y5) + (c[4] * y4 + c[3] * y3) + c[2] * y2
-        yj = (work[j] * inv_diag[j] - t) - c[1] * y1
-        y6, y5, y4, y3, y2, y1 = y5, y4, y3, y2, y1, yj
-        b[j] = yj
+@numba.njit(cache=True, fastmath={"contract"})
+def _sweep_two_ahead(M, d, src, dst, reverse):
+    # dst[j] = z_i at j = i (forward) or n − 1 − i (backward), β_i = src[j]·d[j]; unknowns i and
+    # i + 1 depend only on z_{i−1} and older (`two_ahead`), so the pair is computed together.
+    n = src.shape[0]
+    z1 = z2 = z3 = z4 = z5 = z6 = z7 = 0.0
+    beta_prev = 0.0
+    i = 0
+    while i + 1 < n:
+        ja = n - 1 - i if reverse else i
+        jb = ja - 1 if reverse else ja + 1
+        ra = M[i]
+        rb = M[i + 1]
+        ba = src[ja] * d[ja]
+        bb = src[jb] * d[jb]
+        ta = ((ra[7] * z7 + ra[6] * z6) + (ra[5] * z5 + ra[4] * z4)) + ra[3] * z3
+        tb = ((rb[7] * z6 + rb[6] * z5) + (rb[5] * z4 + rb[4] * z3)) + rb[3] * z2
+        za = ((ba - ra[1] * beta_prev) - ta) - ra[2] * z2
+        zb = ((bb - rb[1] * ba) - tb) - rb[2] * z1
+        dst[ja] = za
+        dst[jb] = zb
+        z7, z6, z5, z4, z3, z2, z1 = z5, z4, z3, z2, z1, za, zb
+        beta_prev = bb
+        i += 2
+    if i < n:
+        ja = n - 1 - i if reverse else i
+        ra = M[i]
+        ba = src[ja] * d[ja]
+        ta = ((ra[7] * z7 + ra[6] * z6) + (ra[5] * z5 + ra[4] * z4)) + ra[3] * z3
+        dst[ja] = ((ba - ra[1] * beta_prev) - ta) - ra[2] * z2
 
 
 @numba.njit(cache=True, fastmath=True)
@@ -152,9 +185,11 @@ def _solve_generic(rows, cols, inv_diag, b, work):
 
 @numba.njit(cache=True)
 def band_solve(rows, cols, inv_diag, b, work):
-    """Solve L·Lᵀ x = b in place (permuted ordering); ``work`` is scratch of length n."""
-    if rows.shape[1] - 1 == 6:
-        _solve_unrolled6(rows, cols, inv_diag, b, work)
+    """Solve L·Lᵀ x = b in place (permuted ordering); ``work`` is scratch of length n;
+    ``rows``, ``cols``: a factor's ``step_rows``, ``step_cols``."""
+    if rows.shape[0] == b.shape[0]:               # two-ahead sweeps (bandwidth ≤ 6)
+        _sweep_two_ahead(rows, inv_diag, b, work, False)
+        _sweep_two_ahead(cols, inv_diag, work, b, True)
     elif rows.shape[1] - 1 == 8:
         _solve_unrolled(rows, cols, inv_diag, b, work)
     else:

@@ -46,16 +46,19 @@ def column_windows(rows, cols, inv_diag, dofs: np.ndarray, tol: float = WINDOW_T
     """A₀⁻¹ columns at the permuted ``dofs`` (from the banded factor) and their windows."""
     n = inv_diag.shape[0]
     out = np.empty((len(dofs), n))
+    lo = np.empty(len(dofs), np.int64)
+    hi = np.empty(len(dofs), np.int64)
     for first in range(0, len(dofs), chunk):
         idx = dofs[first:first + chunk]
         B = np.zeros((n, len(idx)))
         B[idx, np.arange(len(idx))] = 1.0
         band_solve_multi(rows, cols, inv_diag, B)
-        out[first:first + len(idx)] = B.T
-    mag = np.abs(out)
-    keep = mag > tol * mag.max(axis=1, keepdims=True)
-    lo = np.argmax(keep, axis=1).astype(np.int64)
-    hi = (n - np.argmax(keep[:, ::-1], axis=1)).astype(np.int64)
+        block = out[first:first + len(idx)]
+        block[:] = B.T
+        mag = np.abs(block)
+        keep = mag > tol * mag.max(axis=1, keepdims=True)
+        lo[first:first + len(idx)] = np.argmax(keep, axis=1)
+        hi[first:first + len(idx)] = n - np.argmax(keep[:, ::-1], axis=1)
     index = np.full(n, -1, np.int64)
     index[dofs] = np.arange(len(dofs))
     return ColumnWindows(out, lo, hi, index)

@@ -453,7 +453,7 @@ def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: So
     rec = np.asarray(record_dofs, np.int64)
     out = _outputs(nt, len(rec), train.n_dofs, nw, nh)
     u, q = c.u0.copy(), c.q0.copy()
-    integrate(fac.rows, fac.cols, fac.inv_diag, shared.ops.m_band, shared.ops.c_band, nm,
+    integrate(fac.step_rows, fac.step_cols, fac.inv_diag, shared.ops.m_band, shared.ops.c_band, nm,
               train.speed_m_s, GRAVITY_M_S2,
               c.dofs_p, c.wheels.N, c.wheels.dN, c.wheels.d2N, c.W, c.E,
               c.wheels.r_m, c.wheels.r_dot_m_s, c.wheels.r_ddot_m_s2,

@@ -329,12 +329,12 @@ def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
     q = q0.copy()
     F = F0.copy()
     capped = integrate_hertz(
-        fac.rows, fac.cols, fac.inv_diag, ops.m_band, ops.c_band, nm, dofs_p, wheels.N, wheels.dN,
-        wheels.d2N, wheels.r_m, wheels.r_dot_m_s, wheels.r_ddot_m_s2, CH, wheel_index, M, C, Av_inv,
-        f, Cveh, G_nn, c_local, z.rows, z.lo, z.hi, z.index, use_correction(z, nw), shared.h_dofs,
-        shared.h_k, shared.h_c,
-        shared.h_gap, shared.zh, shared.Ghh, closed0.copy(), u, q, F, inv[rec], out["u"], out["v"],
-        out["a"], outq["q"], outq["qd"], outq["qdd"], outw["z"], outw["zd"], outw["zdd"], outw["F"],
+        fac.step_rows, fac.step_cols, fac.inv_diag, ops.m_band, ops.c_band, nm, dofs_p, wheels.N,
+        wheels.dN, wheels.d2N, wheels.r_m, wheels.r_dot_m_s, wheels.r_ddot_m_s2, CH, wheel_index,
+        M, C, Av_inv, f, Cveh, G_nn, c_local, z.rows, z.lo, z.hi, z.index, use_correction(z, nw),
+        shared.h_dofs, shared.h_k, shared.h_c, shared.h_gap, shared.zh, shared.Ghh, closed0.copy(),
+        u, q, F, inv[rec], out["u"], out["v"], out["a"], outq["q"], outq["qd"], outq["qdd"],
+        outw["z"], outw["zd"], outw["zdd"], outw["F"],
         hforce, hclosed, iterations)
     t_end = clock()
     if capped:

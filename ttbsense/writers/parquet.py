@@ -83,8 +83,9 @@ def crossings_table(crossings: list[Crossing]) -> pa.Table:
         r = c.result
         sc = r.scenario
         if id(sc) not in described:
-            described[id(sc)] = (sc, {"scenario_hash": sc.digest(), "scenario_toml": sc.to_toml() or "",
-                                      "scenario_json": json.dumps(_jsonable(sc.to_dict())),
+            plain = sc.to_dict()
+            described[id(sc)] = (sc, {"scenario_hash": sc.digest(plain), "scenario_toml": sc.to_toml() or "",
+                                      "scenario_json": json.dumps(_jsonable(plain)),
                                       "solver_json": json.dumps(dataclasses.asdict(sc.solver))})
         obs_seed = r.observations[0].seed if r.observations else None
         rows.append({
