@@ -110,13 +110,18 @@ def quasi_static_bridge(infra: Infrastructure, dofs: np.ndarray, N: np.ndarray, 
     return out[:, :nb].T, out[:, nb:].T
 
 
-def hermite_at(beam: Beam, x_m: float, w: np.ndarray, theta: np.ndarray,
-               derivative: int = 0) -> np.ndarray:
-    """FE (Hermite) interpolation at track position x of a nodal field given as w, θ (n_nodes, nt),
-    or of its x-derivative."""
+def hermite_weights(beam: Beam, x_m: float, derivative: int = 0) -> tuple[int, np.ndarray]:
+    """(element, its 4 Hermite weights) of the FE interpolation at track position x (or of its
+    x-derivative)."""
     elem, xi, _ = beam.locate(np.array([x_m]))
-    e = int(elem[0])
-    N = hermite(xi, beam.element_length_m[elem], derivative)[0]
+    return int(elem[0]), hermite(xi, beam.element_length_m[elem], derivative)[0]
+
+
+def hermite_at(beam: Beam, x_m: float, w: np.ndarray, theta: np.ndarray,
+               derivative: int = 0, weights: tuple | None = None) -> np.ndarray:
+    """FE (Hermite) interpolation at track position x of a nodal field given as w, θ (n_nodes, nt),
+    or of its x-derivative (``weights``: `hermite_weights` of x, if at hand)."""
+    e, N = weights or hermite_weights(beam, x_m, derivative)
     return N[0] * w[e] + N[1] * theta[e] + N[2] * w[e + 1] + N[3] * theta[e + 1]
 
 

@@ -14,7 +14,8 @@ from .geometry import Layout, track_layout, trackless_layout
 from .errors import ScenarioError
 from .irregularity import Profile, load_profile, smooth_profile, synthesize_profile
 from .model import Infrastructure, build_infrastructure
-from .postprocess import hermite_at, linear_at, moment_and_shear, quasi_static_bridge, static_influence
+from .postprocess import (hermite_at, hermite_weights, linear_at, moment_and_shear, quasi_static_bridge,
+                          static_influence)
 from .result import BridgeResponse, Result, SectionResponse, SleeperResponse, VehicleResponse
 from .scenario import Scenario
 from .sensors.chain import observe
@@ -183,6 +184,26 @@ def _sleepers(infra: Infrastructure, raw: RawResponse, first: int,
     return tuple(out)
 
 
+def _section(beam, x: float, x0: float, bridge: BridgeResponse, raw: RawResponse, sw, sth, sbm, sshear,
+             quasi_static: bool) -> SectionResponse:
+    """The fields at bridge-local position x (interpolated once per section)."""
+    nb = beam.n_nodes
+    weights = hermite_weights(beam, x + x0)
+
+    def at(w, th):
+        return hermite_at(beam, x + x0, w, th, weights=weights)
+
+    return SectionResponse(
+        x_m=x, disp_m=at(bridge.disp_m, bridge.rotation_rad),
+        static_disp_m=at(sw, sth) if quasi_static else None,
+        vel_m_s=at(bridge.vel_m_s, raw.v[:, nb:2 * nb].T),
+        accel_m_s2=at(bridge.accel_m_s2, bridge.rotation_accel_rad_s2),
+        bending_moment_Nm=linear_at(bridge.x_m, x, bridge.bending_moment_Nm),
+        static_bending_moment_Nm=linear_at(bridge.x_m, x, sbm) if quasi_static else None,
+        shear_N=linear_at(bridge.x_m, x, bridge.shear_N),
+        static_shear_N=linear_at(bridge.x_m, x, sshear) if quasi_static else None)
+
+
 def _package(model: Model, raw: RawResponse, start: float, sensor_dofs=np.zeros(0, int),
              influence: np.ndarray | None = None, quasi_static: bool = True) -> Result:
     infra = model.infrastructure
@@ -195,7 +216,6 @@ def _package(model: Model, raw: RawResponse, start: float, sensor_dofs=np.zeros(
         sw, sth = quasi_static_bridge(infra, raw.wheels.dofs, raw.wheels.N, raw.static_wheel_load_N,
                                       influence)
         sbm, sshear = moment_and_shear(beam, sw, sth)
-    static = (lambda f, *a: f(*a)) if quasi_static else (lambda f, *a: None)  # noqa: E731
     x0 = model.layout.bridge_start_m
     bridge = BridgeResponse(
         x_m=beam.node_x_m - x0, disp_m=w, rotation_rad=th, rotation_accel_rad_s2=raw.a[:, nb:2 * nb].T,
@@ -203,16 +223,8 @@ def _package(model: Model, raw: RawResponse, start: float, sensor_dofs=np.zeros(
         accel_m_s2=raw.a[:, :nb].T, bending_moment_Nm=bm, shear_N=shear, static_disp_m=sw,
         static_bending_moment_Nm=sbm, static_shear_N=sshear,
         frequencies_hz=infra.bridge_frequencies_hz)
-    sections = tuple(
-        SectionResponse(
-            x_m=x, disp_m=hermite_at(beam, x + x0, w, th),
-            static_disp_m=static(hermite_at, beam, x + x0, sw, sth),
-            vel_m_s=hermite_at(beam, x + x0, raw.v[:, :nb].T, raw.v[:, nb:2 * nb].T),
-            accel_m_s2=hermite_at(beam, x + x0, raw.a[:, :nb].T, raw.a[:, nb:2 * nb].T),
-            bending_moment_Nm=linear_at(bridge.x_m, x, bm),
-            static_bending_moment_Nm=static(linear_at, bridge.x_m, x, sbm),
-            shear_N=linear_at(bridge.x_m, x, shear), static_shear_N=static(linear_at, bridge.x_m, x, sshear))
-        for x in model.scenario.sections_m)
+    sections = tuple(_section(beam, x, x0, bridge, raw, sw, sth, sbm, sshear, quasi_static)
+                     for x in model.scenario.sections_m)
     wh = raw.wheels
     on_bridge = (wh.x_m >= x0) & (wh.x_m <= x0 + model.layout.bridge_length_m)
     vehicles = []

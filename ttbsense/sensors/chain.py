@@ -60,14 +60,32 @@ def _butter(order: int, cutoff_hz: float, kind: str, rate_hz: float) -> np.ndarr
     return signal.butter(order, cutoff_hz, kind, fs=rate_hz, output="sos")
 
 
+def _response(spec: SensorSpec, solver_rate_hz: float) -> tuple:
+    """The filters of the sensor's own response: (low-pass corner or None, high-pass or None);
+    () if it has none."""
+    low = spec.bandwidth_hz if spec.bandwidth_hz is not None and spec.bandwidth_hz < 0.45 * solver_rate_hz \
+        else None
+    return (low, spec.highpass_hz) if (low is not None or spec.highpass_hz is not None) else ()
+
+
+def _same_response(members, banded_row, specs, solver_rate_hz) -> list[list[int]]:
+    """The sensors of ``members`` with a response, grouped by equal filters."""
+    groups: dict[tuple, list[int]] = {}
+    for j in members:
+        if j in banded_row:
+            groups.setdefault(_response(specs[j], solver_rate_hz), []).append(j)
+    return list(groups.values())
+
+
 def band_limit(x: np.ndarray, solver_rate_hz: float, spec: SensorSpec) -> np.ndarray:
-    """The sensor's own response: causal Butterworth low-pass (order 2) and high-pass (order 1)."""
-    nyq = solver_rate_hz / 2
+    """The sensor's own response: causal Butterworth low-pass (order 2) and high-pass (order 1),
+    along the last axis of x (one signal or several rows)."""
+    low, high = _response(spec, solver_rate_hz) or (None, None)
     y = x
-    if spec.bandwidth_hz is not None and spec.bandwidth_hz < 0.9 * nyq:
-        y = signal.sosfilt(_butter(2, spec.bandwidth_hz, "lowpass", solver_rate_hz), y)
-    if spec.highpass_hz is not None:
-        y = signal.sosfilt(_butter(1, spec.highpass_hz, "highpass", solver_rate_hz), y)
+    if low is not None:
+        y = signal.sosfilt(_butter(2, low, "lowpass", solver_rate_hz), y, axis=-1)
+    if high is not None:
+        y = signal.sosfilt(_butter(1, high, "highpass", solver_rate_hz), y, axis=-1)
     return y
 
 
@@ -181,10 +199,14 @@ def measure_realisations(specs, t_s: np.ndarray, cleans, seeds) -> list[tuple[Ob
         rows, banded_row = [], {}
         for j in members:
             rows.append(np.asarray(cleans[j], float))
-            b = band_limit(rows[-1], solver_rate, specs[j])
-            if b is not rows[-1]:
+            if _response(specs[j], solver_rate):
                 banded_row[j] = len(rows)
-                rows.append(b)
+                rows.append(None)
+        for group in _same_response(members, banded_row, specs, solver_rate):   # filtered together
+            banded = band_limit(np.vstack([rows[banded_row[j] - 1] for j in group]), solver_rate,
+                                specs[group[0]])
+            for j, b in zip(group, banded):
+                rows[banded_row[j]] = b
         spline = resample(t_s, np.vstack(rows), anti_alias_filter(round(solver_rate, 6), rate))
         clean_row, k = {}, 0
         for j in members:

@@ -22,7 +22,7 @@ from ..vehicle import GRAVITY_M_S2, VehicleModel, rigid_ground_state, static_whe
 from .banded import factorize, narrow_ordering
 from .banded import band_solve_multi
 from .compliance import ColumnWindows, column_windows
-from .kernels import ACTIVE_SET_MAX_ITERATIONS, full_band, integrate, schur_inverses
+from .kernels import ACTIVE_SET_MAX_ITERATIONS, integrate, schur_inverses, symmetric_band
 from .newmark import newmark_constants, scheme, time_grid
 
 log = logging.getLogger(__name__)
@@ -292,7 +292,8 @@ def _static_with_factor(K0_factor, dofs, N, kp, B, Kv, f_u, f_q):
 @dataclass(frozen=True, eq=False)
 class InfrastructureOperators:
     """The constant effective matrix A₀ = K + M/(βΔt²) + γC/(βΔt), factorised once, its M and C
-    bands in the same ordering, and the running-beam DOFs where the wheels act."""
+    upper bands (`kernels.symmetric_band`) in the same ordering, and the running-beam DOFs where
+    the wheels act."""
 
     fac: object
     m_band: np.ndarray
@@ -315,8 +316,8 @@ def infrastructure_operators(infra: Infrastructure, nm: np.ndarray) -> Infrastru
           + sp.diags(infra.fixed.astype(float)))
     fac = factorize(A0, narrow_ordering(A0, infra.dof_x_m))
     run_dofs = np.concatenate([infra.running.dof_w, infra.running.dof_theta])
-    return InfrastructureOperators(fac, full_band(infra.mass, fac.perm, fac.bandwidth),
-                                   full_band(infra.damping, fac.perm, fac.bandwidth),
+    return InfrastructureOperators(fac, symmetric_band(infra.mass, fac.perm, fac.bandwidth),
+                                   symmetric_band(infra.damping, fac.perm, fac.bandwidth),
                                    fac.inverse_perm[run_dofs])
 
 

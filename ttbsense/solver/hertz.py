@@ -174,7 +174,7 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
     nh = h_dofs.shape[0]
     a0, a1 = nm[0], nm[1]
     (qd, qdd, Ah_pad, Bh_pad, Ah, Bh, rhs, y, work, Aq, Bq, fq, tmp, zq, t,
-     beta) = _step_arrays(u, q.shape[0], nh, m_band.shape[0])
+     beta) = _step_arrays(u, q.shape[0], nh, m_band.shape[0] - 1)
     for i in range(n):                          # at rest: u̇ = ü = 0
         Ah[i] = a0 * u[i]
         Bh[i] = a1 * u[i]

@@ -412,14 +412,12 @@ def _vehicle_solve(step, y, fq, E, dofs, wheel_map, veh_ainv, q_new, coupled):
 
 
 @numba.njit(cache=True)
-def _step_arrays(u, nq, nh, band_rows):
+def _step_arrays(u, nq, nh, K):
     """Zeroed work vectors of a time loop from the initial displacements u (n infrastructure
-    DOFs; nq vehicle DOFs, nh unilateral supports, ``band_rows`` = 2K + 1 diagonals of the M and
-    C bands): q̇, q̈; the predictors Â = a0·u, B̂ = a1·u (at rest) are set by the caller, padded
+    DOFs; nq vehicle DOFs, nh unilateral supports, K the bandwidth of the M and C bands): q̇, q̈; the predictors Â = a0·u, B̂ = a1·u (at rest) are set by the caller, padded
     by K zeros at both ends for `_band_matvec`, and their unpadded views; rhs, y (= u), work (n);
     Aq, Bq, fq, tmp, zq (nq); t, β (nh: support unknowns and loads)."""
     n = u.shape[0]
-    K = (band_rows - 1) // 2
     Ah_pad = np.zeros(n + 2 * K)
     Bh_pad = np.zeros(n + 2 * K)
     return (np.zeros(nq), np.zeros(nq), Ah_pad, Bh_pad, Ah_pad[K:K + n], Bh_pad[K:K + n],
@@ -448,7 +446,7 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
     n = u.shape[0]
     nh = h_dofs.shape[0]
     (qd, qdd, Ah_pad, Bh_pad, Ah, Bh, rhs, y, work, Aq, Bq, fq, tmp, zq, t,
-     beta) = _step_arrays(u, q.shape[0], nh, m_band.shape[0])
+     beta) = _step_arrays(u, q.shape[0], nh, m_band.shape[0] - 1)
     for i in range(n):                  # at rest: u̇ = a1·u − B̂ = 0, ü = a0·u − Â = 0
         Ah[i] = a0 * u[i]
         Bh[i] = a1 * u[i]
@@ -487,50 +485,52 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
         _advance(nm, y, Ah, Bh)
 
 
+@numba.njit(cache=True, inline="always")
+def _sym_row(s, x, j):
+    # Row i = j − 6 of a symmetric band with 6 off-diagonals stored once (`symmetric_band`):
+    # Σ_k s_k[j]·x[j + k] + Σ_{k ≥ 1} s_k[j − k]·x[j − k] (x padded by 6 as well).
+    return (((s[0, j] * x[j] + (s[1, j] * x[j + 1] + s[1, j - 1] * x[j - 1]))
+             + ((s[2, j] * x[j + 2] + s[2, j - 2] * x[j - 2]) + (s[3, j] * x[j + 3] + s[3, j - 3] * x[j - 3])))
+            + (((s[4, j] * x[j + 4] + s[4, j - 4] * x[j - 4]) + (s[5, j] * x[j + 5] + s[5, j - 5] * x[j - 5]))
+               + (s[6, j] * x[j + 6] + s[6, j - 6] * x[j - 6])))
+
+
 @numba.njit(cache=True)
-def _band_matvec13(m, c, x, y, out):
-    # All 13 diagonals (bandwidth 6, the standard track) in one pass: out is written once and
-    # x, y are read from the lines just loaded (1.4x faster than one pass per diagonal).
-    n = out.shape[0]
-    m0, m1, m2, m3, m4, m5, m6, m7, m8, m9, m10, m11, m12 = (m[0], m[1], m[2], m[3], m[4], m[5], m[6],
-                                                             m[7], m[8], m[9], m[10], m[11], m[12])
-    c0, c1, c2, c3, c4, c5, c6, c7, c8, c9, c10, c11, c12 = (c[0], c[1], c[2], c[3], c[4], c[5], c[6],
-                                                             c[7], c[8], c[9], c[10], c[11], c[12])
-    for i in range(n):
-        out[i] = ((((m0[i] * x[i] + c0[i] * y[i]) + (m1[i] * x[i + 1] + c1[i] * y[i + 1]))
-                   + ((m2[i] * x[i + 2] + c2[i] * y[i + 2]) + (m3[i] * x[i + 3] + c3[i] * y[i + 3])))
-                  + (((m4[i] * x[i + 4] + c4[i] * y[i + 4]) + (m5[i] * x[i + 5] + c5[i] * y[i + 5]))
-                     + ((m6[i] * x[i + 6] + c6[i] * y[i + 6]) + (m7[i] * x[i + 7] + c7[i] * y[i + 7])))
-                  + (((m8[i] * x[i + 8] + c8[i] * y[i + 8]) + (m9[i] * x[i + 9] + c9[i] * y[i + 9]))
-                     + ((m10[i] * x[i + 10] + c10[i] * y[i + 10]) + (m11[i] * x[i + 11] + c11[i] * y[i + 11]))
-                     + (m12[i] * x[i + 12] + c12[i] * y[i + 12])))
+def _band_matvec6(m, c, x, y, out):
+    # Bandwidth 6 (the standard track) in one pass: out is written once and x, y are read from
+    # the lines just loaded; each stored diagonal serves its row and its mirror.
+    for i in range(out.shape[0]):
+        out[i] = _sym_row(m, x, i + 6) + _sym_row(c, y, i + 6)
 
 
 @numba.njit(cache=True, fastmath=True)
-def _band_matvec(m_diags, c_diags, x_pad, y_pad, out):
-    """out = M·x + C·y with diagonal-major storage m_diags[K + k, i] = M[i, i + k] and vectors
-    padded by K zeros at both ends (one vectorised pass per diagonal; bandwidth 6 in one pass)."""
-    w, n = m_diags.shape
-    if w == 13:
-        _band_matvec13(m_diags, c_diags, x_pad, y_pad, out)
+def _band_matvec(m_band, c_band, x_pad, y_pad, out):
+    """out = M·x + C·y for symmetric M, C in `symmetric_band` storage (band[k, i + K] = A[i, i+k],
+    k = 0…K) with x, y padded by K zeros at both ends (bandwidth 6 in one fused pass)."""
+    K = m_band.shape[0] - 1
+    if K == 6:
+        _band_matvec6(m_band, c_band, x_pad, y_pad, out)
         return
+    n = out.shape[0]
     for i in range(n):
-        out[i] = 0.0
-    for k in range(w):
-        mk = m_diags[k]
-        ck = c_diags[k]
+        out[i] = m_band[0, i + K] * x_pad[i + K] + c_band[0, i + K] * y_pad[i + K]
+    for k in range(1, K + 1):
+        mk = m_band[k]
+        ck = c_band[k]
         for i in range(n):
-            out[i] += mk[i] * x_pad[i + k] + ck[i] * y_pad[i + k]
+            out[i] += (mk[i + K] * x_pad[i + K + k] + ck[i + K] * y_pad[i + K + k]
+                       + mk[i + K - k] * x_pad[i + K - k] + ck[i + K - k] * y_pad[i + K - k])
 
 
-def full_band(A, perm, K: int) -> np.ndarray:
-    """(2K+1, n) diagonal-major storage of A in the permuted ordering: band[K + k, i] = A[i, i+k]."""
+def symmetric_band(A, perm, K: int) -> np.ndarray:
+    """(K + 1, n + K) storage of the upper band of symmetric A in the permuted ordering:
+    band[k, i + K] = A[i, i + k] (k = 0…K; K leading zero columns, zeros past the end)."""
     import scipy.sparse as sp
 
-    P = sp.csr_matrix(A)[perm][:, perm].tocoo()
+    P = sp.triu(sp.csr_matrix(A)[perm][:, perm]).tocoo()
     off = P.col - P.row
-    if P.nnz and np.abs(off).max() > K:
-        raise ValueError(f"matrix bandwidth {np.abs(off).max()} exceeds {K}")
-    band = np.zeros((2 * K + 1, A.shape[0]))
-    np.add.at(band, (off + K, P.row), P.data)
+    if P.nnz and off.max() > K:
+        raise ValueError(f"matrix bandwidth {off.max()} exceeds {K}")
+    band = np.zeros((K + 1, A.shape[0] + K))
+    np.add.at(band, (off, P.row + K), P.data)
     return band
