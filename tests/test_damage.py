@@ -139,3 +139,28 @@ def test_rigid_support_needs_its_stiffness_for_a_factor():
 def test_invalid_damage_names_the_field(damage, match):
     with pytest.raises(ScenarioError, match=match):
         bridge_case([damage])
+
+
+def test_zone_edges_move_free_nodes_and_keep_the_band():
+    """A stiffness-loss zone off the grid moves a free (mid-sleeper) node to each edge: the model
+    keeps its DOF count and its bandwidth 6; sleeper and support nodes stay where they are."""
+    from ttbsense.solver.coupled import infrastructure_operators
+    from ttbsense.solver.newmark import newmark_constants, scheme
+
+    nm = newmark_constants(*scheme("average_acceleration"), 1e-3)
+    healthy = build(bridge_case()).infrastructure
+    damaged = build(bridge_case([{"type": "stiffness_loss", "x_start_m": 12.45, "x_end_m": 14.5,
+                                  "factor": 0.7}])).infrastructure
+    assert damaged.n_dofs == healthy.n_dofs
+    local = damaged.bridge.node_x_m - damaged.layout.bridge_start_m
+    assert np.abs(local - 12.45).min() < 1e-9 and np.abs(local - 14.5).min() < 1e-9
+    sleepers = damaged.dof_x_m[damaged.sleeper_support_dofs[:, 1]]   # deck nodes under sleepers
+    assert np.array_equal(sleepers, healthy.dof_x_m[healthy.sleeper_support_dofs[:, 1]])
+    for infra in (healthy, damaged):
+        assert infrastructure_operators(infra, nm).fac.bandwidth == 6
+    # two edges in one element: the second has no free node left and is inserted
+    tight = build(bridge_case([{"type": "stiffness_loss", "x_start_m": 12.32, "x_end_m": 12.38,
+                                "factor": 0.7}])).infrastructure
+    local = tight.bridge.node_x_m - tight.layout.bridge_start_m
+    assert tight.n_dofs == healthy.n_dofs + 2
+    assert np.abs(local - 12.32).min() < 1e-9 and np.abs(local - 12.38).min() < 1e-9

@@ -37,8 +37,42 @@ def test_band_solve_equals_a_dense_solve(n, kd):
     A = A + 2 * n * sp.eye(n)
     fac = factorize(A, np.arange(n))
     assert fac.bandwidth == kd
+    assert (fac.step_rows.shape[0] == n) == (kd <= 8)       # two-ahead sweeps up to 8 taps
     b = rng.normal(size=n)
     x = b.copy()
     band_solve(fac.step_rows, fac.step_cols, fac.inv_diag, x, np.zeros(n))
     expected = np.linalg.solve(A.toarray(), b)
     assert np.abs(x - expected).max() <= 1e-13 * np.abs(expected).max()
+
+
+def test_band_solve_keeps_plain_sweeps_where_two_ahead_would_lose_digits():
+    """A track-less bridge at a long step (Δt = 5 ms) has a factor whose two-ahead form would
+    amplify rounding by 10²⁰: the factor keeps the plain sweeps, the solve stays exact and the
+    moving-force crossing stays finite."""
+    import scipy.sparse as sp
+
+    from ttbsense.scenario import Scenario
+    from ttbsense.simulation import build, simulate
+    from ttbsense.solver.banded import TWO_AHEAD_MAX_GROWTH, band_solve, two_ahead_growth
+    from ttbsense.solver.coupled import infrastructure_operators
+    from ttbsense.solver.newmark import newmark_constants, scheme
+
+    sc = Scenario.from_dict({
+        "train": {"preset": "Manchester_x1", "speed_km_h": 120}, "track": {"preset": "none"},
+        "bridge": {"preset": "Xia2003_50m", "length_m": 48.0},
+        "geometry": {"approach_length_m": 0, "after_length_m": 6, "bridge_element_length_m": 0.3},
+        "solver": {"interaction": False, "max_frequency_hz": 100}})
+    infra = build(sc).infrastructure
+    nm = newmark_constants(*scheme("average_acceleration"), 0.005)
+    fac = infrastructure_operators(infra, nm).fac
+    K = fac.rows.shape[1] - 1
+    assert two_ahead_growth(fac.rows[K:]) > 1e6 * TWO_AHEAD_MAX_GROWTH
+    assert fac.step_rows is fac.rows
+    A = (infra.stiffness + nm[0] * infra.mass + nm[1] * infra.damping
+         + sp.diags(infra.fixed.astype(float))).toarray()[np.ix_(fac.perm, fac.perm)]
+    b = np.random.default_rng(0).normal(size=len(A))
+    x = b.copy()
+    band_solve(fac.step_rows, fac.step_cols, fac.inv_diag, x, np.zeros_like(x))
+    expected = np.linalg.solve(A, b)
+    assert np.abs(x - expected).max() <= 1e-9 * np.abs(expected).max()
+    assert np.isfinite(simulate(sc).bridge.disp_m).all()

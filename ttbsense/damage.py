@@ -144,25 +144,55 @@ def damage_from_dict(data: dict, field: str) -> Damage:
         raise ScenarioError(f"{field}: {err}") from None
 
 
-def breakpoints(damages, length_m: float) -> np.ndarray:
-    """Bridge-local positions that must be mesh nodes, and crack refinements."""
-    pts = []
+def breakpoints(damages, length_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Bridge-local positions that must be mesh nodes: (zone ends of stiffness losses and added
+    masses, crack refinements), each inside (0, length)."""
+    edges, crack = [], []
     for d in damages:
         if isinstance(d, (StiffnessLoss, AddedMass)):
-            pts += [d.x_start_m, d.x_end_m]
+            edges += [d.x_start_m, d.x_end_m]
         elif isinstance(d, Crack):
             lo, hi = d.x_m - d.reach_m, d.x_m + d.reach_m
             n = d.elements_per_side
-            pts += list(np.linspace(lo, d.x_m, n + 1)) + list(np.linspace(d.x_m, hi, n + 1))
-    pts = np.asarray(pts, float)
-    return pts[(pts > 0) & (pts < length_m)]
+            crack += list(np.linspace(lo, d.x_m, n + 1)) + list(np.linspace(d.x_m, hi, n + 1))
+    inside = [np.asarray(p, float) for p in (edges, crack)]
+    return tuple(p[(p > 0) & (p < length_m)] for p in inside)
 
 
-def refine(x_nodes: np.ndarray, extra: np.ndarray, tol: float = 1e-6) -> np.ndarray:
-    """Sorted union of mesh nodes and extra points; points within ``tol`` of a node merge."""
-    x = np.sort(np.concatenate([x_nodes, extra]))
+def refine(x_nodes: np.ndarray, edges: np.ndarray, extra: np.ndarray = np.zeros(0),
+           anchored: np.ndarray = np.zeros(0), tol: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+    """The mesh with every zone edge and extra point a node (points within ``tol`` of a node merge).
+
+    A zone edge moves the nearer end of its element there when that node is free (not an end of
+    the mesh, not within ``tol`` of an ``anchored`` position such as a sleeper or a support, not
+    moved already); otherwise, and for the extra points (crack refinements), a node is inserted.
+    Moving keeps the count and order of the nodes: with the returned ordering keys (a moved
+    node keeps its grid position) the track + bridge model keeps its banded structure (an inserted
+    node between two rail nodes widens the band from 6 to 8). Returns (positions, keys).
+    """
+    x = np.array(x_nodes, float)
+    free = np.ones(len(x), bool)
+    free[[0, -1]] = False
+    if len(anchored):
+        free &= np.abs(x[:, None] - np.asarray(anchored, float)[None, :]).min(axis=1) > tol
+    inserted = []
+    for p in np.sort(np.asarray(edges, float)):
+        if np.abs(x - p).min() <= tol:
+            continue
+        j = int(np.searchsorted(x, p)) - 1            # p inside element [x_j, x_j+1]
+        near = sorted((j, j + 1), key=lambda k: abs(x[k] - p))
+        node = next((k for k in near if free[k]), None)
+        if node is None:
+            inserted.append(p)
+        else:
+            x[node] = p
+            free[node] = False
+    key = np.concatenate([x_nodes, inserted, extra])
+    x = np.concatenate([x, inserted, extra])
+    order = np.argsort(x, kind="stable")
+    x, key = x[order], key[order]
     keep = np.concatenate([[True], np.diff(x) > tol])
-    return x[keep]
+    return x[keep], key[keep]
 
 
 def section_properties(x_nodes: np.ndarray, EI0: float, mu0: float, damages) -> tuple[np.ndarray, np.ndarray]:

@@ -8,6 +8,7 @@ zero in M, C and K, so they stay at zero. Up is positive; gravity is −9.81 m/s
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 from dataclasses import dataclass
@@ -48,7 +49,7 @@ class Infrastructure:
     damping: sp.csr_matrix
     stiffness: sp.csr_matrix
     fixed: np.ndarray                # bool mask of constrained DOFs
-    dof_x_m: np.ndarray              # position of every DOF (for banded ordering and plots)
+    dof_x_m: np.ndarray              # position of every DOF (for plots; the banded ordering's key)
     running: Beam                    # the beam the wheels run on (rail, or the bridge if track-less)
     bridge: Beam
     rail: Beam | None
@@ -64,6 +65,13 @@ class Infrastructure:
     hanging_sleepers: np.ndarray = None       # global indices of hanging sleepers
     hanging_gap_m: np.ndarray = None          # their gaps (inf: no support at all)
     hanging_stiffness_factor: np.ndarray = None
+    dof_order_m: np.ndarray = None            # sort key of the banded ordering (None: dof_x_m)
+
+    @property
+    def ordering_key(self) -> np.ndarray:
+        """Positions that order the DOFs into a narrow band: dof_x_m, except that a mesh node
+        moved onto a damage edge keeps its grid position (`damage.refine`)."""
+        return self.dof_x_m if self.dof_order_m is None else self.dof_order_m
 
     @property
     def unilateral(self) -> np.ndarray:
@@ -164,13 +172,21 @@ def build_infrastructure(layout: Layout, bridge: BridgeSpec, track: TrackSpec | 
                          damages: tuple = (), hanging: tuple = ()) -> Infrastructure:
     """Assemble the track + bridge model for a layout (track=None: wheels run on the bridge).
 
-    The bridge mesh is the uniform grid of the layout plus nodes at every damage breakpoint.
+    The bridge mesh is the uniform grid of the layout with a node at every damage breakpoint
+    (`damage.refine`: zone edges move a free node, crack refinements add nodes).
     """
     L = layout.bridge_length_m
     n_el_b = layout.bridge_elements
-    local = refine(np.arange(n_el_b + 1) * (L / n_el_b), breakpoints(damages, L))
+    edges, crack = breakpoints(damages, L)
+    sleepers = (layout.n_approach_sleepers + np.arange(layout.n_bridge_sleepers)) \
+        * layout.sleeper_spacing_m - layout.bridge_start_m if track is not None else np.zeros(0)
+    anchored = np.concatenate([sleepers, [s.x_m for s in bridge.supports]])
+    local, key = refine(np.arange(n_el_b + 1) * (L / n_el_b), edges, crack, anchored)
     EI, mu = section_properties(local, bridge.EI_Nm2, bridge.mass_kg_m, damages)
-    return _assemble(layout, bridge, track, layout.bridge_start_m + local, EI, mu, damages, hanging)
+    infra = _assemble(layout, bridge, track, layout.bridge_start_m + local, EI, mu, damages, hanging)
+    order = infra.dof_x_m.copy()
+    order[infra.bridge.dof_w] = order[infra.bridge.dof_theta] = layout.bridge_start_m + key
+    return dataclasses.replace(infra, dof_order_m=order)
 
 
 def _resolve_hanging(hanging, layout: Layout) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

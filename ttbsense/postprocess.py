@@ -71,7 +71,7 @@ def static_influence(infra: Infrastructure) -> np.ndarray:
     """K⁻¹[:, bridge DOFs] (n, n_bridge_dofs), natural order: row j = bridge w, θ under a unit
     load at DOF j (K symmetric)."""
     K = infra.stiffness + sp.diags(infra.fixed.astype(float))
-    fac = factorize(K, narrow_ordering(K, infra.dof_x_m))
+    fac = factorize(K, narrow_ordering(K, infra.ordering_key))
     bridge_dofs = np.concatenate([infra.bridge.dof_w, infra.bridge.dof_theta])
     rows = compliance_rows(fac.rows, fac.cols, fac.inv_diag, fac.inverse_perm[bridge_dofs])
     return np.ascontiguousarray(rows[:, fac.inverse_perm].T)

@@ -211,7 +211,7 @@ def model_frequencies_hz(infra: Infrastructure, count: int = 3) -> np.ndarray:
     """Lowest natural frequencies [Hz] of the track + bridge (fixed DOFs removed)."""
     free = ~infra.fixed
     return lowest_frequencies_hz(infra.stiffness[free][:, free], infra.mass[free][:, free], count,
-                                 infra.dof_x_m[free])
+                                 infra.ordering_key[free])
 
 
 def _min(x: np.ndarray | None) -> float | None:

@@ -16,6 +16,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 UNROLLED = (6, 8)  # padded widths of the register-rotating solves
+TWO_AHEAD_MAX_GROWTH = 100.0   # two-ahead sweeps only where they lose at most 2 digits
 
 
 @dataclass(frozen=True, eq=False)
@@ -24,8 +25,9 @@ class BandedCholesky:
 
     ``rows[j + K, k] = L[j, j−k]/L[j, j]`` and ``cols[j + K, k] = L[j+k, j]/L[j, j]`` for
     k = 1…K (zero padded), with K the smallest of UNROLLED ≥ kd (else kd); ``inv_diag[j] = 1/L[j, j]``.
-    ``step_rows``, ``step_cols``: what the per-step `band_solve` takes (for K = 6 the two-ahead
-    sweeps of `two_ahead`, else rows and cols).
+    ``step_rows``, ``step_cols``: what the per-step `band_solve` takes: the two-ahead sweeps of
+    `two_ahead` where K is in UNROLLED and they are well conditioned (`two_ahead_growth`), else
+    rows and cols.
     """
 
     perm: np.ndarray
@@ -91,52 +93,48 @@ def factorize(A: sp.spmatrix, perm: np.ndarray | None = None) -> BandedCholesky:
         cols[j[: n - k] + K, k] = c[k, : n - k] * inv_diag[: n - k]  # L[j+k, j] / L[j, j]
     inverse = np.empty_like(perm)
     inverse[perm] = np.arange(n)
-    step = (two_ahead(rows[K:]), two_ahead(cols[K:][::-1])) if K == 6 else (rows, cols)
+    forward, backward = rows[K:], cols[K:][::-1]          # the taps of each sweep, in sweep order
+    stable = max(two_ahead_growth(forward), two_ahead_growth(backward)) <= TWO_AHEAD_MAX_GROWTH
+    step = (two_ahead(forward), two_ahead(backward)) if K in UNROLLED and stable else (rows, cols)
     return BandedCholesky(perm, inverse, kd, rows, cols, inv_diag, c, *step)
 
 
+@numba.njit(cache=True)
+def two_ahead_growth(taps: np.ndarray) -> float:
+    """‖G⁻¹‖∞ of the bidiagonal G (G_i,i = 1, G_i,i−1 = −t_{i,1}) that `two_ahead` multiplies a
+    sweep by: the factor by which its rounding errors can grow. With g_i = 1 + |t_{i,1}|·g_{i−1},
+    it is max g_i; the track's Newmark matrices give ~3, a beam alone at a long step can give
+    10²⁰ (then the plain sweeps are used)."""
+    g = peak = 0.0
+    for i in range(taps.shape[0]):
+        g = 1.0 + abs(taps[i, 1]) * g
+        peak = max(peak, g)
+    return peak
+
+
 def two_ahead(taps: np.ndarray) -> np.ndarray:
-    """Coefficients of a 6-tap sweep z_i = β_i − Σ_{k=1…6} t_{i,k}·z_{i−k} (``taps[i, k]``, sweep
-    order) with z_{i−1} substituted: z_i = β_i − t_{i,1}·β_{i−1} − Σ_{k=2…7} m_{i,k}·z_{i−k},
-    m_{i,k} = t_{i,k} − t_{i,1}·t_{i−1,k−1} (t_{·,7} = 0). Returns [0, t_{i,1}, m_{i,2…7}] (n, 8).
+    """Coefficients of a K-tap sweep z_i = β_i − Σ_{k=1…K} t_{i,k}·z_{i−k} (``taps[i, k]``, sweep
+    order) with z_{i−1} substituted: z_i = β_i − t_{i,1}·β_{i−1} − Σ_{k=2…K+1} m_{i,k}·z_{i−k},
+    m_{i,k} = t_{i,k} − t_{i,1}·t_{i−1,k−1} (t_{·,K+1} = 0). Returns [0, t_{i,1}, m_{i,2…K+1}]
+    (n, K + 2).
 
     No unknown then waits on the one just before it, so consecutive pairs are computed side by
-    side (`_sweep_two_ahead`): the sweep's chain of dependent operations is half as long.
+    side (`_sweep_two_ahead6`, `_sweep_two_ahead8`): the chain of dependent operations is half as
+    long.
     """
-    t = np.zeros((taps.shape[0], 8))
-    t[:, :7] = taps
+    K = taps.shape[1] - 1
+    t = np.zeros((taps.shape[0], K + 2))
+    t[:, :K + 1] = taps
     prev = np.zeros_like(t)
     prev[1:] = t[:-1]
     out = np.zeros_like(t)
     out[:, 1] = t[:, 1]
-    out[:, 2:8] = t[:, 2:8] - t[:, 1:2] * prev[:, 1:7]
+    out[:, 2:] = t[:, 2:] - t[:, 1:2] * prev[:, 1:-1]
     return out
 
 
-@numba.njit(cache=True, fastmath=True)
-def _solve_unrolled(rows, cols, inv_diag, b, work):
-    # Forward L y = b then backward Lᵀ x = y, keeping the last 8 unknowns in registers; rows and
-    # cols are pre-scaled by 1/L[j, j], so each unknown waits on its neighbour through one FMA.
-    n = b.shape[0]
-    K = rows.shape[1] - 1
-    y1 = y2 = y3 = y4 = y5 = y6 = y7 = y8 = 0.0
-    for j in range(n):
-        r = rows[j + K]
-        t = (r[8] * y8 + r[7] * y7) + (r[6] * y6 + r[5] * y5) + (r[4] * y4 + r[3] * y3) + r[2] * y2
-        yj = (b[j] * inv_diag[j] - t) - r[1] * y1
-        y8, y7, y6, y5, y4, y3, y2, y1 = y7, y6, y5, y4, y3, y2, y1, yj
-        work[j] = yj
-    y1 = y2 = y3 = y4 = y5 = y6 = y7 = y8 = 0.0
-    for j in range(n - 1, -1, -1):
-        c = cols[j + K]
-        t = (c[8] * y8 + c[7] * y7) + (c[6] * y6 + c[5] * y5) + (c[4] * y4 + c[3] * y3) + c[2] * y2
-        yj = (work[j] * inv_diag[j] - t) - c[1] * y1
-        y8, y7, y6, y5, y4, y3, y2, y1 = y7, y6, y5, y4, y3, y2, y1, yj
-        b[j] = yj
-
-
 @numba.njit(cache=True, fastmath={"contract"})
-def _sweep_two_ahead(M, d, src, dst, reverse):
+def _sweep_two_ahead6(M, d, src, dst, reverse):
     # dst[j] = z_i at j = i (forward) or n − 1 − i (backward), β_i = src[j]·d[j]; unknowns i and
     # i + 1 depend only on z_{i−1} and older (`two_ahead`), so the pair is computed together.
     n = src.shape[0]
@@ -167,6 +165,81 @@ def _sweep_two_ahead(M, d, src, dst, reverse):
         dst[ja] = ((ba - ra[1] * beta_prev) - ta) - ra[2] * z2
 
 
+@numba.njit(cache=True, fastmath={"contract"})
+def _sweep_two_ahead8(M, d, src, dst, reverse):
+    # As `_sweep_two_ahead6` for 8 taps (bandwidths 7 and 8: e.g. a bridge refined at a damage).
+    n = src.shape[0]
+    z1 = z2 = z3 = z4 = z5 = z6 = z7 = z8 = z9 = 0.0
+    beta_prev = 0.0
+    i = 0
+    while i + 1 < n:
+        ja = n - 1 - i if reverse else i
+        jb = ja - 1 if reverse else ja + 1
+        ra = M[i]
+        rb = M[i + 1]
+        ba = src[ja] * d[ja]
+        bb = src[jb] * d[jb]
+        ta = ((ra[9] * z9 + ra[8] * z8) + (ra[7] * z7 + ra[6] * z6)) + ((ra[5] * z5 + ra[4] * z4) + ra[3] * z3)
+        tb = ((rb[9] * z8 + rb[8] * z7) + (rb[7] * z6 + rb[6] * z5)) + ((rb[5] * z4 + rb[4] * z3) + rb[3] * z2)
+        za = ((ba - ra[1] * beta_prev) - ta) - ra[2] * z2
+        zb = ((bb - rb[1] * ba) - tb) - rb[2] * z1
+        dst[ja] = za
+        dst[jb] = zb
+        z9, z8, z7, z6, z5, z4, z3, z2, z1 = z7, z6, z5, z4, z3, z2, z1, za, zb
+        beta_prev = bb
+        i += 2
+    if i < n:
+        ja = n - 1 - i if reverse else i
+        ra = M[i]
+        ba = src[ja] * d[ja]
+        ta = ((ra[9] * z9 + ra[8] * z8) + (ra[7] * z7 + ra[6] * z6)) + ((ra[5] * z5 + ra[4] * z4) + ra[3] * z3)
+        dst[ja] = ((ba - ra[1] * beta_prev) - ta) - ra[2] * z2
+
+
+@numba.njit(cache=True, fastmath=True)
+def _solve_unrolled(rows, cols, inv_diag, b, work):
+    # Forward L y = b then backward Lᵀ x = y, keeping the last 8 unknowns in registers; rows and
+    # cols are pre-scaled by 1/L[j, j], so each unknown waits on its neighbour through one FMA.
+    n = b.shape[0]
+    K = rows.shape[1] - 1
+    y1 = y2 = y3 = y4 = y5 = y6 = y7 = y8 = 0.0
+    for j in range(n):
+        r = rows[j + K]
+        t = (r[8] * y8 + r[7] * y7) + (r[6] * y6 + r[5] * y5) + (r[4] * y4 + r[3] * y3) + r[2] * y2
+        yj = (b[j] * inv_diag[j] - t) - r[1] * y1
+        y8, y7, y6, y5, y4, y3, y2, y1 = y7, y6, y5, y4, y3, y2, y1, yj
+        work[j] = yj
+    y1 = y2 = y3 = y4 = y5 = y6 = y7 = y8 = 0.0
+    for j in range(n - 1, -1, -1):
+        c = cols[j + K]
+        t = (c[8] * y8 + c[7] * y7) + (c[6] * y6 + c[5] * y5) + (c[4] * y4 + c[3] * y3) + c[2] * y2
+        yj = (work[j] * inv_diag[j] - t) - c[1] * y1
+        y8, y7, y6, y5, y4, y3, y2, y1 = y7, y6, y5, y4, y3, y2, y1, yj
+        b[j] = yj
+
+
+@numba.njit(cache=True)
+def _solve_unrolled6(rows, cols, inv_diag, b, work):
+    # As `_solve_unrolled` for bandwidths up to 6 (the standard track): two loads and FMAs fewer
+    # per unknown.
+    n = b.shape[0]
+    K = rows.shape[1] - 1
+    y1 = y2 = y3 = y4 = y5 = y6 = 0.0
+    for j in range(n):
+        r = rows[j + K]
+        t = (r[6] * y6 + r[5] * y5) + (r[4] * y4 + r[3] * y3) + r[2] * y2
+        yj = (b[j] * inv_diag[j] - t) - r[1] * y1
+        y6, y5, y4, y3, y2, y1 = y5, y4, y3, y2, y1, yj
+        work[j] = yj
+    y1 = y2 = y3 = y4 = y5 = y6 = 0.0
+    for j in range(n - 1, -1, -1):
+        c = cols[j + K]
+        t = (c[6] * y6 + c[5] * y5) + (c[4] * y4 + c[3] * y3) + c[2] * y2
+        yj = (work[j] * inv_diag[j] - t) - c[1] * y1
+        y6, y5, y4, y3, y2, y1 = y5, y4, y3, y2, y1, yj
+        b[j] = yj
+
+
 @numba.njit(cache=True, fastmath=True)
 def _solve_generic(rows, cols, inv_diag, b, work):
     n = b.shape[0]
@@ -187,9 +260,14 @@ def _solve_generic(rows, cols, inv_diag, b, work):
 def band_solve(rows, cols, inv_diag, b, work):
     """Solve L·Lᵀ x = b in place (permuted ordering); ``work`` is scratch of length n;
     ``rows``, ``cols``: a factor's ``step_rows``, ``step_cols``."""
-    if rows.shape[0] == b.shape[0]:               # two-ahead sweeps (bandwidth ≤ 6)
-        _sweep_two_ahead(rows, inv_diag, b, work, False)
-        _sweep_two_ahead(cols, inv_diag, work, b, True)
+    if rows.shape[0] == b.shape[0] and rows.shape[1] == 8:     # two-ahead, bandwidth ≤ 6
+        _sweep_two_ahead6(rows, inv_diag, b, work, False)
+        _sweep_two_ahead6(cols, inv_diag, work, b, True)
+    elif rows.shape[0] == b.shape[0]:                           # two-ahead, bandwidth 7–8
+        _sweep_two_ahead8(rows, inv_diag, b, work, False)
+        _sweep_two_ahead8(cols, inv_diag, work, b, True)
+    elif rows.shape[1] - 1 == 6:
+        _solve_unrolled6(rows, cols, inv_diag, b, work)
     elif rows.shape[1] - 1 == 8:
         _solve_unrolled(rows, cols, inv_diag, b, work)
     else:

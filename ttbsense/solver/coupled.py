@@ -314,10 +314,11 @@ def use_correction(z: ColumnWindows | None, n_wheels: int) -> bool:
 def infrastructure_operators(infra: Infrastructure, nm: np.ndarray) -> InfrastructureOperators:
     A0 = (infra.stiffness + nm[0] * infra.mass + nm[1] * infra.damping
           + sp.diags(infra.fixed.astype(float)))
-    fac = factorize(A0, narrow_ordering(A0, infra.dof_x_m))
+    fac = factorize(A0, narrow_ordering(A0, infra.ordering_key))
     run_dofs = np.concatenate([infra.running.dof_w, infra.running.dof_theta])
-    return InfrastructureOperators(fac, symmetric_band(infra.mass, fac.perm, fac.bandwidth),
-                                   symmetric_band(infra.damping, fac.perm, fac.bandwidth),
+    K = fac.rows.shape[1] - 1                  # the factor's padded width: fused band products
+    return InfrastructureOperators(fac, symmetric_band(infra.mass, fac.perm, K),
+                                   symmetric_band(infra.damping, fac.perm, K),
                                    fac.inverse_perm[run_dofs])
 
 
@@ -482,7 +483,7 @@ def raw_response(c: CrossingArrays, rec: np.ndarray, out: tuple, settings: Solve
     """Check a finished crossing for divergence and wrap its outputs (sliced to its steps)."""
     nt = len(c.t_s)
     u, v, a, q, qd, qdd, z, zd, zdd, F, hforce, hclosed, passes = (x[:nt] for x in out)
-    _check_divergence(F, c.loads, c.t_s, settings)
+    _check_divergence(F, u, c.loads, c.t_s, settings)
     capped = int((passes > ACTIVE_SET_MAX_ITERATIONS).sum())
     if capped:
         log.warning("hanging sleepers: the contact iteration hit its cap of %d passes in %d steps",
@@ -502,10 +503,17 @@ class SolverDivergenceError(RuntimeError):
     """The time integration blew up (non-finite or absurd contact forces)."""
 
 
-def _check_divergence(force: np.ndarray, loads: np.ndarray, t_s: np.ndarray,
+def _check_divergence(force: np.ndarray, u: np.ndarray, loads: np.ndarray, t_s: np.ndarray,
                       settings: SolverSettings) -> None:
+    """Contact forces beyond DIVERGENCE_FACTOR × the static wheel load, or non-finite forces or
+    recorded displacements (moving forces: the forces are prescribed, the state is not)."""
     limit = DIVERGENCE_FACTOR * np.abs(loads).max()
     bad = ~np.isfinite(force) | (np.abs(force) > limit)
+    if not np.isfinite(u).all():
+        step = int(np.argmax(~np.isfinite(u).all(axis=1)))
+        raise SolverDivergenceError(
+            f"solver: the track + bridge state became non-finite at t = {t_s[step]:.4f} s "
+            f"(step {step}) with solver.newmark = {settings.newmark!r}, dt = {t_s[1] - t_s[0]:.3g} s")
     if bad.any():
         step = int(np.argmax(bad.any(axis=1)))
         raise SolverDivergenceError(

@@ -486,7 +486,7 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
 
 
 @numba.njit(cache=True, inline="always")
-def _sym_row(s, x, j):
+def _sym_row6(s, x, j):
     # Row i = j − 6 of a symmetric band with 6 off-diagonals stored once (`symmetric_band`):
     # Σ_k s_k[j]·x[j + k] + Σ_{k ≥ 1} s_k[j − k]·x[j − k] (x padded by 6 as well).
     return (((s[0, j] * x[j] + (s[1, j] * x[j + 1] + s[1, j - 1] * x[j - 1]))
@@ -495,21 +495,41 @@ def _sym_row(s, x, j):
                + (s[6, j] * x[j + 6] + s[6, j - 6] * x[j - 6])))
 
 
+@numba.njit(cache=True, inline="always")
+def _sym_row8(s, x, j):
+    # As `_sym_row6` with 8 off-diagonals.
+    return ((((s[0, j] * x[j] + (s[1, j] * x[j + 1] + s[1, j - 1] * x[j - 1]))
+              + ((s[2, j] * x[j + 2] + s[2, j - 2] * x[j - 2]) + (s[3, j] * x[j + 3] + s[3, j - 3] * x[j - 3])))
+             + (((s[4, j] * x[j + 4] + s[4, j - 4] * x[j - 4]) + (s[5, j] * x[j + 5] + s[5, j - 5] * x[j - 5]))
+                + ((s[6, j] * x[j + 6] + s[6, j - 6] * x[j - 6]) + (s[7, j] * x[j + 7] + s[7, j - 7] * x[j - 7]))))
+            + (s[8, j] * x[j + 8] + s[8, j - 8] * x[j - 8]))
+
+
 @numba.njit(cache=True)
 def _band_matvec6(m, c, x, y, out):
     # Bandwidth 6 (the standard track) in one pass: out is written once and x, y are read from
     # the lines just loaded; each stored diagonal serves its row and its mirror.
     for i in range(out.shape[0]):
-        out[i] = _sym_row(m, x, i + 6) + _sym_row(c, y, i + 6)
+        out[i] = _sym_row6(m, x, i + 6) + _sym_row6(c, y, i + 6)
+
+
+@numba.njit(cache=True)
+def _band_matvec8(m, c, x, y, out):
+    # Bandwidth 8 (e.g. a bridge refined at a damage) in one pass.
+    for i in range(out.shape[0]):
+        out[i] = _sym_row8(m, x, i + 8) + _sym_row8(c, y, i + 8)
 
 
 @numba.njit(cache=True, fastmath=True)
 def _band_matvec(m_band, c_band, x_pad, y_pad, out):
     """out = M·x + C·y for symmetric M, C in `symmetric_band` storage (band[k, i + K] = A[i, i+k],
-    k = 0…K) with x, y padded by K zeros at both ends (bandwidth 6 in one fused pass)."""
+    k = 0…K) with x, y padded by K zeros at both ends (bandwidths 6 and 8 in one fused pass)."""
     K = m_band.shape[0] - 1
     if K == 6:
         _band_matvec6(m_band, c_band, x_pad, y_pad, out)
+        return
+    if K == 8:
+        _band_matvec8(m_band, c_band, x_pad, y_pad, out)
         return
     n = out.shape[0]
     for i in range(n):
