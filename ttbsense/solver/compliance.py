@@ -64,6 +64,13 @@ def column_windows(rows, cols, inv_diag, dofs: np.ndarray, tol: float = WINDOW_T
     return ColumnWindows(out, lo, hi, index)
 
 
+@numba.njit(cache=True, inline="always")
+def window_entry(z_rows, z_lo, z_hi, c, j):
+    """Entry j (permuted row) of column c; zero outside its window (where it is below the
+    tolerance anyway, and the memory of far columns is not touched)."""
+    return z_rows[c, j] if z_lo[c] <= j < z_hi[c] else 0.0
+
+
 @numba.njit(cache=True)
 def subtract_columns4(y, coef, z_rows, z_lo, z_hi, c):
     """y −= Σ_b coef[b]·(column c[b]) for the four DOFs of an element, over their windows."""

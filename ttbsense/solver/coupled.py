@@ -421,7 +421,7 @@ def crossing_arrays(infra: Infrastructure, train: Train, profile: Profile, setti
     dofs_p = inv[wheels.dofs]
     if settings.interaction:
         z = shared.z
-        s_inv = schur_inverses(z.rows, z.index, dofs_p, wheels.N, W, E, kappa, H)
+        s_inv = schur_inverses(z, dofs_p, wheels.N, W, E, kappa, H)
     else:
         s_inv = np.zeros((1, nw, nw))
     return CrossingArrays(t_s, x_front, wheels, dofs_p, W, E, mw, kp, cp, B, loads, Mv, Cv, veh_ainv,

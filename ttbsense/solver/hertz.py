@@ -22,6 +22,7 @@ import scipy.sparse.linalg as spla
 
 from ..vehicle import GRAVITY_M_S2, static_wheel_loads_N
 from .banded import band_solve
+from .compliance import window_entry
 from .kernels import (ACTIVE_SET_MAX_ITERATIONS, _advance, _advance_vehicle, _dot4, _matvec,
                       _predict, _record_state, _record_supports, _resolve, _step_arrays,
                       _support_loads, _support_update, _z_correct)
@@ -64,7 +65,7 @@ def wheel_vehicle_matrices(train):
 
 
 @numba.njit(cache=True)
-def point_compliance(z_rows, z_index, dofs, N):
+def point_compliance(z_rows, z_lo, z_hi, z_index, dofs, N):
     """G(t) = NᵀA₀⁻¹N (nt, nw, nw): rail deflection at wheel i per unit load at wheel j.
 
     Formed directly: as S − I from the Schur matrices it would lose the ~9 digits by which
@@ -77,10 +78,10 @@ def point_compliance(z_rows, z_index, dofs, N):
             for j in range(nw):
                 acc = 0.0
                 for a in range(4):
-                    row = z_rows[z_index[dofs[n, i, a]]]
+                    c = z_index[dofs[n, i, a]]
                     za = 0.0
                     for b in range(4):
-                        za += row[dofs[n, j, b]] * N[n, j, b]
+                        za += window_entry(z_rows, z_lo, z_hi, c, dofs[n, j, b]) * N[n, j, b]
                     acc += N[n, i, a] * za
                 G[n, i, j] = acc
     return G
@@ -311,7 +312,7 @@ def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
     t_setup = clock()
 
     z = shared.z
-    G_nn = point_compliance(z.rows, z.index, dofs_p, wheels.N)
+    G_nn = point_compliance(z.rows, z.lo, z.hi, z.index, dofs_p, wheels.N)
     Av_inv = np.linalg.inv(K + nm[0] * M + nm[1] * C)
     Cveh = np.ascontiguousarray(Av_inv[np.ix_(wheel_index, wheel_index)])
     t_schur = clock()

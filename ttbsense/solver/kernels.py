@@ -18,15 +18,17 @@ import numba
 import numpy as np
 
 from .banded import band_solve, band_solve_multi
-from .compliance import subtract_columns4
+from .compliance import subtract_columns4, window_entry
 
 
 @numba.njit(cache=True)
-def schur_inverses(z_rows, z_index, dofs, N0, W, E, kappa, H):
-    """S(t)⁻¹ for every step, S = I + WᵀZP − diag(κ)·H·EᵀZP; shape (nt, nw, nw).
+def schur_matrices(z_rows, z_lo, z_hi, z_index, dofs, N0, W, E, kappa, H, H_cols, H_count, invert):
+    """S(t) = I + WᵀZP − diag(κ)·H·EᵀZP for every step, or its inverse if ``invert`` (in the
+    kernel: for a few wheels; `schur_inverses` chooses); shape (nt, nw, nw).
 
-    Z entries come from the A₀⁻¹ columns ``z_rows[z_index[dof]]`` (`compliance.ColumnWindows`)
-    at the permuted DOFs ``dofs`` under the wheels.
+    Z entries come from the A₀⁻¹ columns ``z_rows[z_index[dof]]`` (`compliance.ColumnWindows`,
+    zero outside their windows: wheels far apart do not see each other) at the permuted DOFs
+    ``dofs`` under the wheels.
     """
     nt, nw, _ = N0.shape
     S = np.zeros((nt, nw, nw))
@@ -35,14 +37,20 @@ def schur_inverses(z_rows, z_index, dofs, N0, W, E, kappa, H):
     Ge = np.zeros((nw, nw))
     for n in range(nt):
         for j in range(nw):
+            d = dofs[n, j]
+            first = min(min(d[0], d[1]), min(d[2], d[3]))
+            last = max(max(d[0], d[1]), max(d[2], d[3]))
             for i in range(nw):
                 gw = 0.0
                 ge = 0.0
                 for a in range(4):
-                    row = z_rows[z_index[dofs[n, i, a]]]
+                    c = z_index[dofs[n, i, a]]
+                    if last < z_lo[c] or first >= z_hi[c]:     # wheel j outside the window
+                        continue
+                    row = z_rows[c]
                     za = 0.0
                     for b in range(4):
-                        za += row[dofs[n, j, b]] * N0[n, j, b]
+                        za += row[d[b]] * N0[n, j, b]
                     gw += W[n, i, a] * za
                     ge += E[n, i, a] * za
                 Gw[i, j] = gw
@@ -50,11 +58,28 @@ def schur_inverses(z_rows, z_index, dofs, N0, W, E, kappa, H):
         for i in range(nw):
             for j in range(nw):
                 acc = Gw[i, j]
-                for k in range(nw):
+                for m in range(H_count[i]):             # H couples the wheels of one vehicle
+                    k = H_cols[i, m]
                     acc -= kappa[i] * H[i, k] * Ge[k, j]
                 S[n, i, j] = acc + (1.0 if i == j else 0.0)
-        _invert(S[n], G)
+        if invert:
+            _invert(S[n], G)
     return S
+
+
+SMALL_SCHUR = 8     # up to this many wheels the kernel inverts S; beyond, batched LAPACK is faster
+
+
+def schur_inverses(z, dofs, N0, W, E, kappa, H) -> np.ndarray:
+    """S(t)⁻¹ for every step (`schur_matrices`; z: `compliance.ColumnWindows`)."""
+    small = N0.shape[1] <= SMALL_SCHUR
+    nonzero = [np.flatnonzero(h) for h in H]
+    H_cols = np.zeros((len(H), max(len(k) for k in nonzero)), np.int64)
+    for i, k in enumerate(nonzero):
+        H_cols[i, :len(k)] = k
+    S = schur_matrices(z.rows, z.lo, z.hi, z.index, dofs, N0, W, E, kappa, H, H_cols,
+                       np.array([len(k) for k in nonzero], np.int64), small)
+    return S if small else np.linalg.inv(S)
 
 
 @numba.njit(cache=True)
