@@ -134,3 +134,13 @@ def test_bad_files(tmp_path):
         load_profile(write("e.csv", "x_m,r_m\n0,0\n"))
     with pytest.raises(ScenarioError, match=r"f\.parquet.*cannot read"):
         load_profile(write("f.parquet", "not parquet"))
+
+
+@pytest.mark.parametrize("method", ["pchip", "cubic"])
+def test_evaluate_all_equals_evaluate_inside_at_nodes_and_outside(method):
+    """r, r', r'' located once (the wheel kinematics' path) equal the three `evaluate` calls."""
+    p = synthesize_profile(get_psd("FRA5"), 60.0, 0.25, rng=np.random.default_rng(4), seed=4)
+    x = np.concatenate([np.linspace(-3.0, 63.0, 4001), p.x_m[:40], p.x_m[-3:]])
+    for d, got in enumerate(p.evaluate_all(x, method)):
+        expected = p.evaluate(x, d, method)
+        assert np.abs(got - expected).max() <= 1e-12 * np.abs(expected).max()
