@@ -164,3 +164,16 @@ def test_zone_edges_move_free_nodes_and_keep_the_band():
     local = tight.bridge.node_x_m - tight.layout.bridge_start_m
     assert tight.n_dofs == healthy.n_dofs + 2
     assert np.abs(local - 12.32).min() < 1e-9 and np.abs(local - 12.38).min() < 1e-9
+
+
+def test_zone_edges_leave_off_grid_supports_on_their_nodes():
+    """Supports attach to the node nearest their position (L/3 = 16 m on a 0.3 m grid: 15.9 m);
+    a zone edge next to such a node moves the other end of the element, so a zone that changes
+    nothing (factor 1) keeps the supports and the frequencies of the healthy bridge."""
+    healthy = build(bridge_case(supports="continuous_3")).infrastructure
+    for start, end in ((15.7, 18.7), (20.0, 32.2)):
+        infra = build(bridge_case([{"type": "stiffness_loss", "x_start_m": start, "x_end_m": end,
+                                    "factor": 1.0}], supports="continuous_3")).infrastructure
+        assert [s.x_m for s in infra.supports] == [s.x_m for s in healthy.supports]
+        np.testing.assert_allclose(infra.bridge_frequencies_hz[:3], healthy.bridge_frequencies_hz[:3],
+                                   rtol=1e-3)

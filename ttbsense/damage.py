@@ -163,9 +163,11 @@ def refine(x_nodes: np.ndarray, edges: np.ndarray, extra: np.ndarray = np.zeros(
            anchored: np.ndarray = np.zeros(0), tol: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
     """The mesh with every zone edge and extra point a node (points within ``tol`` of a node merge).
 
-    A zone edge moves the nearer end of its element there when that node is free (not an end of
-    the mesh, not within ``tol`` of an ``anchored`` position such as a sleeper or a support, not
-    moved already); otherwise, and for the extra points (crack refinements), a node is inserted.
+    A zone edge moves an end of its element there when that node is free (not an end of the
+    mesh, not within ``tol`` of an ``anchored`` node such as a sleeper's or a support's, not moved
+    already): the nearer end, or the farther one if the edge lies at least a quarter element
+    from the nearer (so no element shrinks below a quarter or grows beyond 1.75 of the grid's
+    by a move); otherwise, and for the extra points (crack refinements), a node is inserted.
     Moving keeps the count and order of the nodes: with the returned ordering keys (a moved
     node keeps its grid position) the track + bridge model keeps its banded structure (an inserted
     node between two rail nodes widens the band from 6 to 8). Returns (positions, keys).
@@ -180,8 +182,9 @@ def refine(x_nodes: np.ndarray, edges: np.ndarray, extra: np.ndarray = np.zeros(
         if np.abs(x - p).min() <= tol:
             continue
         j = int(np.searchsorted(x, p)) - 1            # p inside element [x_j, x_j+1]
-        near = sorted((j, j + 1), key=lambda k: abs(x[k] - p))
-        node = next((k for k in near if free[k]), None)
+        near, far = sorted((j, j + 1), key=lambda k: abs(x[k] - p))
+        movable = [near] + ([far] if abs(x[near] - p) >= 0.25 * (x[j + 1] - x[j]) else [])
+        node = next((k for k in movable if free[k]), None)
         if node is None:
             inserted.append(p)
         else:

@@ -180,8 +180,10 @@ def build_infrastructure(layout: Layout, bridge: BridgeSpec, track: TrackSpec | 
     edges, crack = breakpoints(damages, L)
     sleepers = (layout.n_approach_sleepers + np.arange(layout.n_bridge_sleepers)) \
         * layout.sleeper_spacing_m - layout.bridge_start_m if track is not None else np.zeros(0)
-    anchored = np.concatenate([sleepers, [s.x_m for s in bridge.supports]])
-    local, key = refine(np.arange(n_el_b + 1) * (L / n_el_b), edges, crack, anchored)
+    grid = np.arange(n_el_b + 1) * (L / n_el_b)
+    supports = [grid[np.argmin(np.abs(grid - s.x_m))] for s in bridge.supports]  # their nodes
+    anchored = np.concatenate([sleepers, supports])
+    local, key = refine(grid, edges, crack, anchored)
     EI, mu = section_properties(local, bridge.EI_Nm2, bridge.mass_kg_m, damages)
     infra = _assemble(layout, bridge, track, layout.bridge_start_m + local, EI, mu, damages, hanging)
     order = infra.dof_x_m.copy()

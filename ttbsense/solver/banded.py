@@ -16,7 +16,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 UNROLLED = (6, 8)  # padded widths of the register-rotating solves
-TWO_AHEAD_MAX_GROWTH = 100.0   # two-ahead sweeps only where they lose at most 2 digits
+TWO_AHEAD_MAX_GROWTH = 100.0   # two-ahead sweeps only where rounding grows ≲ 10⁴ ε (g·(1 + |t₁|))
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,7 +102,8 @@ def factorize(A: sp.spmatrix, perm: np.ndarray | None = None) -> BandedCholesky:
 @numba.njit(cache=True)
 def two_ahead_growth(taps: np.ndarray) -> float:
     """‖G⁻¹‖∞ of the bidiagonal G (G_i,i = 1, G_i,i−1 = −t_{i,1}) that `two_ahead` multiplies a
-    sweep by: the factor by which its rounding errors can grow. With g_i = 1 + |t_{i,1}|·g_{i−1},
+    sweep by: the factor by which its rounding errors can grow (times 1 + max|t_{i,1}| for the
+    rounding of the substituted coefficients themselves). With g_i = 1 + |t_{i,1}|·g_{i−1},
     it is max g_i; the track's Newmark matrices give ~3, a beam alone at a long step can give
     10²⁰ (then the plain sweeps are used)."""
     g = peak = 0.0

@@ -28,7 +28,7 @@ from .newmark import newmark_constants, scheme, time_grid
 log = logging.getLogger(__name__)
 
 DIVERGENCE_FACTOR = 1e3               # |contact force| beyond this × the static load = diverged
-Z_CORRECTION_COST_RATIO = 6.0   # a second solve costs ~9 (measured) window entries per DOF
+Z_CORRECTION_COST_RATIO = 6.0   # a second solve costs as much as ~9 window entries per DOF (measured)
 
 
 @dataclass(frozen=True)
@@ -509,8 +509,9 @@ def _check_divergence(force: np.ndarray, u: np.ndarray, loads: np.ndarray, t_s: 
     recorded displacements (moving forces: the forces are prescribed, the state is not)."""
     limit = DIVERGENCE_FACTOR * np.abs(loads).max()
     bad = ~np.isfinite(force) | (np.abs(force) > limit)
-    if not np.isfinite(u).all():
-        step = int(np.argmax(~np.isfinite(u).all(axis=1)))
+    state_bad = ~np.isfinite(u).all(axis=1)
+    if state_bad.any() and not bad[:int(np.argmax(state_bad)) + 1].any():   # the state went first
+        step = int(np.argmax(state_bad))
         raise SolverDivergenceError(
             f"solver: the track + bridge state became non-finite at t = {t_s[step]:.4f} s "
             f"(step {step}) with solver.newmark = {settings.newmark!r}, dt = {t_s[1] - t_s[0]:.3g} s")

@@ -98,6 +98,8 @@ def _invert(A, G):
         if p != k:
             for j in range(2 * m):
                 G[k, j], G[p, j] = G[p, j], G[k, j]
+        if G[k, k] == 0.0 or not np.isfinite(G[k, k]):
+            raise ValueError("singular or non-finite wheel-rail Schur matrix")
         d = 1.0 / G[k, k]
         for j in range(2 * m):
             G[k, j] *= d
@@ -462,9 +464,10 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
               out_z, out_zd, out_zdd, out_force, out_hforce, out_hclosed, out_passes):
     """Run all steps from the initial state (u, q; zero velocity and acceleration).
 
-    u: infrastructure DOFs in the banded ordering; q: all vehicle DOFs (block-diagonal
-    veh_* matrices, updated in place); wheel_map: (nw, nq) rows b_i in the global vehicle
-    numbering. The infrastructure state between steps is (y, Â, B̂) only (`_advance`).
+    u: infrastructure DOFs in the banded ordering (read only); q: all vehicle DOFs (block-diagonal
+    veh_* matrices, updated in place to the last step); wheel_map: (nw, nq) rows b_i in the
+    global vehicle numbering. The infrastructure state between steps is (y, Â, B̂) only
+    (`_advance`).
     """
     a0, a1 = nm[0], nm[1]
     nt, nw, _ = dofs.shape
@@ -572,7 +575,11 @@ def symmetric_band(A, perm, K: int) -> np.ndarray:
     band[k, i + K] = A[i, i + k] (k = 0…K; K leading zero columns, zeros past the end)."""
     import scipy.sparse as sp
 
-    P = sp.triu(sp.csr_matrix(A)[perm][:, perm]).tocoo()
+    A = sp.csr_matrix(A)
+    scale = abs(A).max() if A.nnz else 0.0
+    if A.nnz and abs(A - A.T).max() > 1e-12 * scale:
+        raise ValueError("symmetric_band: the matrix is not symmetric")
+    P = sp.triu(A[perm][:, perm]).tocoo()
     off = P.col - P.row
     if P.nnz and off.max() > K:
         raise ValueError(f"matrix bandwidth {off.max()} exceeds {K}")
