@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from ttbsense.errors import ScenarioError
@@ -87,3 +88,21 @@ def test_divergence_is_reported_not_returned():
                   bridge={"length_m": 12.0}, geometry={"approach_length_m": 6, "after_length_m": 6})
     with pytest.raises(SolverDivergenceError, match="newmark = 'damped'"):
         simulate(sc)
+
+
+def test_divergence_reports_the_earliest_failure():
+    """Moving forces have prescribed contact forces, so a non-finite track + bridge state is
+    reported on its own; when the forces blew up first, their step is reported."""
+    from ttbsense.solver.coupled import SolverSettings, _check_divergence
+
+    t = np.arange(8) * 1e-3
+    loads = np.array([-1e5])
+    force = np.full((8, 1), -1e5)
+    u = np.zeros((8, 3))
+    u[5, 1] = np.nan
+    with pytest.raises(SolverDivergenceError, match=r"non-finite at t = 0.0050 s \(step 5\)"):
+        _check_divergence(force, u, loads, t, SolverSettings())
+    force[2, 0] = -1e9
+    with pytest.raises(SolverDivergenceError, match=r"step 2\): contact force"):
+        _check_divergence(force, u, loads, t, SolverSettings())
+    _check_divergence(np.full((8, 1), -1e5), np.zeros((8, 3)), loads, t, SolverSettings())

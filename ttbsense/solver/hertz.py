@@ -276,8 +276,8 @@ def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
     crossing (bonded or Hertzian) of ``infra`` at the same Δt and scheme."""
     import time
 
-    from .coupled import (RawResponse, _with_supports, cached_operators, static_stiffness,
-                          unilateral_supports, use_correction, wheel_kinematics)
+    from .coupled import (RawResponse, _check_divergence, _with_supports, cached_operators,
+                          static_stiffness, unilateral_supports, use_correction, wheel_kinematics)
     from .newmark import newmark_constants, scheme, time_grid
 
     clock = time.perf_counter
@@ -341,6 +341,7 @@ def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
     if capped:
         log.warning("hanging sleepers: the support active set hit its cap of %d passes in %d steps",
                     ACTIVE_SET_MAX_ITERATIONS, capped)
+    _check_divergence(outw["F"], out["u"], loads, t_s, settings)
     keep = np.setdiff1d(np.arange(len(q0)), wheel_index)
     return RawResponse(
         t_s=t_s, x_front_m=x_front, wheels=wheels, record_dofs=rec,
