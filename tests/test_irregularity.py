@@ -137,10 +137,17 @@ def test_bad_files(tmp_path):
 
 
 @pytest.mark.parametrize("method", ["pchip", "cubic"])
-def test_evaluate_all_equals_evaluate_inside_at_nodes_and_outside(method):
-    """r, r', r'' located once (the wheel kinematics' path) equal the three `evaluate` calls."""
+def test_evaluate_all_equals_scipy_inside_at_nodes_and_outside(method):
+    """r, r', r'' from the piece coefficients equal scipy's interpolant and its derivatives
+    inside, at the nodes, and the held value / zero derivatives outside."""
+    from scipy.interpolate import CubicSpline, PchipInterpolator
+
     p = synthesize_profile(get_psd("FRA5"), 60.0, 0.25, rng=np.random.default_rng(4), seed=4)
+    ref = (PchipInterpolator if method == "pchip" else CubicSpline)(p.x_m, p.elevation_m)
     x = np.concatenate([np.linspace(-3.0, 63.0, 4001), p.x_m[:40], p.x_m[-3:]])
+    inside = (x >= p.x_m[0]) & (x <= p.x_m[-1])
+    held = np.where(x < p.x_m[0], p.elevation_m[0], p.elevation_m[-1])
     for d, got in enumerate(p.evaluate_all(x, method)):
-        expected = p.evaluate(x, d, method)
+        expected = np.where(inside, ref(np.clip(x, p.x_m[0], p.x_m[-1]), d), held if d == 0 else 0.0)
         assert np.abs(got - expected).max() <= 1e-12 * np.abs(expected).max()
+        np.testing.assert_array_equal(p.evaluate(x, d, method), got)

@@ -65,18 +65,11 @@ class Profile:
         held at the end value and the derivatives are 0.
         """
         require(derivative in (0, 1, 2) and not isinstance(derivative, bool), "derivative", derivative, "0, 1 or 2")
-        require(method in ("pchip", "cubic"), "method", method, "'pchip' or 'cubic'")
-        x = np.asarray(x, dtype=float)
-        x0, x1 = self.x_m[0], self.x_m[-1]
-        interp = self._pchip if method == "pchip" else self._cubic
-        inside = interp(np.clip(x, x0, x1), derivative)
-        if derivative:
-            return np.where((x < x0) | (x > x1), 0.0, inside)
-        return np.where(x <= x0, self.elevation_m[0], np.where(x >= x1, self.elevation_m[-1], inside))
+        return self.evaluate_all(x, method)[derivative]
 
     def evaluate_all(self, x, method: str = "pchip") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(r, dr/dx, d²r/dx²) at x, as `evaluate` gives them, locating each point once: on its
-        piece [x_i, x_i+1) with d = x − x_i, r = ((c₀d + c₁)d + c₂)d + c₃."""
+        """(r, dr/dx, d²r/dx²) at x (`evaluate`), locating each point once: on its piece
+        [x_i, x_i+1) of the interpolant, with d = x − x_i, r = ((c₀d + c₁)d + c₂)d + c₃."""
         require(method in ("pchip", "cubic"), "method", method, "'pchip' or 'cubic'")
         x = np.asarray(x, dtype=float)
         pp = self._pchip if method == "pchip" else self._cubic

@@ -8,13 +8,13 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-import scipy.sparse as sp
 
 from .fe.beam import Beam
 from .fe.elements import hermite
 from .model import Infrastructure
 from .solver.banded import factorize, narrow_ordering
-from .solver.kernels import compliance_rows
+from .solver.compliance import compliance_rows
+from .solver.coupled import static_stiffness
 
 
 @numba.njit(cache=True)
@@ -70,7 +70,7 @@ def moment_and_shear(beam: Beam, w: np.ndarray, theta: np.ndarray) -> tuple[np.n
 def static_influence(infra: Infrastructure) -> np.ndarray:
     """K⁻¹[:, bridge DOFs] (n, n_bridge_dofs), natural order: row j = bridge w, θ under a unit
     load at DOF j (K symmetric)."""
-    K = infra.stiffness + sp.diags(infra.fixed.astype(float))
+    K = static_stiffness(infra)
     fac = factorize(K, narrow_ordering(K, infra.ordering_key))
     bridge_dofs = np.concatenate([infra.bridge.dof_w, infra.bridge.dof_theta])
     rows = compliance_rows(fac.rows, fac.cols, fac.inv_diag, fac.inverse_perm[bridge_dofs])

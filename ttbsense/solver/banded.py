@@ -134,6 +134,18 @@ def two_ahead(taps: np.ndarray) -> np.ndarray:
     return out
 
 
+@numba.njit(cache=True, inline="always")
+def _older6(r, z3, z4, z5, z6, z7):
+    # Σ_{k=3…7} m_k·z_{i−k} of a 6-tap two-ahead row (z_{i−2} enters last, in the caller).
+    return ((r[7] * z7 + r[6] * z6) + (r[5] * z5 + r[4] * z4)) + r[3] * z3
+
+
+@numba.njit(cache=True, inline="always")
+def _older8(r, z3, z4, z5, z6, z7, z8, z9):
+    # As `_older6` for 8 taps (k = 3…9).
+    return ((r[9] * z9 + r[8] * z8) + (r[7] * z7 + r[6] * z6)) + ((r[5] * z5 + r[4] * z4) + r[3] * z3)
+
+
 @numba.njit(cache=True, fastmath={"contract"})
 def _sweep_two_ahead6(M, d, src, dst, reverse):
     # dst[j] = z_i at j = i (forward) or n − 1 − i (backward), β_i = src[j]·d[j]; unknowns i and
@@ -142,59 +154,52 @@ def _sweep_two_ahead6(M, d, src, dst, reverse):
     z1 = z2 = z3 = z4 = z5 = z6 = z7 = 0.0
     beta_prev = 0.0
     i = 0
-    while i + 1 < n:
+    while i + 1 < n:                               # (a stepped range compiles 1.6x slower)
         ja = n - 1 - i if reverse else i
         jb = ja - 1 if reverse else ja + 1
         ra = M[i]
         rb = M[i + 1]
         ba = src[ja] * d[ja]
         bb = src[jb] * d[jb]
-        ta = ((ra[7] * z7 + ra[6] * z6) + (ra[5] * z5 + ra[4] * z4)) + ra[3] * z3
-        tb = ((rb[7] * z6 + rb[6] * z5) + (rb[5] * z4 + rb[4] * z3)) + rb[3] * z2
-        za = ((ba - ra[1] * beta_prev) - ta) - ra[2] * z2
-        zb = ((bb - rb[1] * ba) - tb) - rb[2] * z1
+        za = ((ba - ra[1] * beta_prev) - _older6(ra, z3, z4, z5, z6, z7)) - ra[2] * z2
+        zb = ((bb - rb[1] * ba) - _older6(rb, z2, z3, z4, z5, z6)) - rb[2] * z1
         dst[ja] = za
         dst[jb] = zb
         z7, z6, z5, z4, z3, z2, z1 = z5, z4, z3, z2, z1, za, zb
         beta_prev = bb
         i += 2
-    if i < n:
-        ja = n - 1 - i if reverse else i
-        ra = M[i]
-        ba = src[ja] * d[ja]
-        ta = ((ra[7] * z7 + ra[6] * z6) + (ra[5] * z5 + ra[4] * z4)) + ra[3] * z3
-        dst[ja] = ((ba - ra[1] * beta_prev) - ta) - ra[2] * z2
+    if n % 2:                                      # the last unknown alone
+        j = 0 if reverse else n - 1
+        r = M[n - 1]
+        dst[j] = ((src[j] * d[j] - r[1] * beta_prev) - _older6(r, z3, z4, z5, z6, z7)) - r[2] * z2
 
 
 @numba.njit(cache=True, fastmath={"contract"})
 def _sweep_two_ahead8(M, d, src, dst, reverse):
-    # As `_sweep_two_ahead6` for 8 taps (bandwidths 7 and 8: e.g. a bridge refined at a damage).
+    # As `_sweep_two_ahead6` for 8 taps (bandwidths 7 and 8: cracks, long trains).
     n = src.shape[0]
     z1 = z2 = z3 = z4 = z5 = z6 = z7 = z8 = z9 = 0.0
     beta_prev = 0.0
     i = 0
-    while i + 1 < n:
+    while i + 1 < n:                               # (a stepped range compiles 1.6x slower)
         ja = n - 1 - i if reverse else i
         jb = ja - 1 if reverse else ja + 1
         ra = M[i]
         rb = M[i + 1]
         ba = src[ja] * d[ja]
         bb = src[jb] * d[jb]
-        ta = ((ra[9] * z9 + ra[8] * z8) + (ra[7] * z7 + ra[6] * z6)) + ((ra[5] * z5 + ra[4] * z4) + ra[3] * z3)
-        tb = ((rb[9] * z8 + rb[8] * z7) + (rb[7] * z6 + rb[6] * z5)) + ((rb[5] * z4 + rb[4] * z3) + rb[3] * z2)
-        za = ((ba - ra[1] * beta_prev) - ta) - ra[2] * z2
-        zb = ((bb - rb[1] * ba) - tb) - rb[2] * z1
+        za = ((ba - ra[1] * beta_prev) - _older8(ra, z3, z4, z5, z6, z7, z8, z9)) - ra[2] * z2
+        zb = ((bb - rb[1] * ba) - _older8(rb, z2, z3, z4, z5, z6, z7, z8)) - rb[2] * z1
         dst[ja] = za
         dst[jb] = zb
         z9, z8, z7, z6, z5, z4, z3, z2, z1 = z7, z6, z5, z4, z3, z2, z1, za, zb
         beta_prev = bb
         i += 2
-    if i < n:
-        ja = n - 1 - i if reverse else i
-        ra = M[i]
-        ba = src[ja] * d[ja]
-        ta = ((ra[9] * z9 + ra[8] * z8) + (ra[7] * z7 + ra[6] * z6)) + ((ra[5] * z5 + ra[4] * z4) + ra[3] * z3)
-        dst[ja] = ((ba - ra[1] * beta_prev) - ta) - ra[2] * z2
+    if n % 2:
+        j = 0 if reverse else n - 1
+        r = M[n - 1]
+        dst[j] = (((src[j] * d[j] - r[1] * beta_prev) - _older8(r, z3, z4, z5, z6, z7, z8, z9))
+                  - r[2] * z2)
 
 
 @numba.njit(cache=True, fastmath=True)

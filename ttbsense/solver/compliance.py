@@ -17,6 +17,7 @@ import numpy as np
 
 from .banded import band_solve_multi
 
+
 WINDOW_TOLERANCE = float(np.finfo(float).eps)
 
 
@@ -41,34 +42,47 @@ class ColumnWindows:
         return float((self.hi - self.lo).mean()) if len(self.lo) else 0.0
 
 
-def column_windows(rows, cols, inv_diag, dofs: np.ndarray, tol: float = WINDOW_TOLERANCE,
-                   chunk: int = 64) -> ColumnWindows:
-    """A₀⁻¹ columns at the permuted ``dofs`` (from the banded factor) and their windows."""
+def compliance_rows(rows, cols, inv_diag, dofs, chunk: int = 64) -> np.ndarray:
+    """Columns of A⁻¹ at the given permuted DOFs, returned as rows (len(dofs), n)."""
     n = inv_diag.shape[0]
     out = np.empty((len(dofs), n))
-    lo = np.empty(len(dofs), np.int64)
-    hi = np.empty(len(dofs), np.int64)
-    for first in range(0, len(dofs), chunk):
-        idx = dofs[first:first + chunk]
+    for start in range(0, len(dofs), chunk):
+        idx = dofs[start:start + chunk]
         B = np.zeros((n, len(idx)))
         B[idx, np.arange(len(idx))] = 1.0
         band_solve_multi(rows, cols, inv_diag, B)
-        block = out[first:first + len(idx)]
-        block[:] = B.T
-        mag = np.abs(block)
+        out[start:start + len(idx)] = B.T
+    return out
+
+
+def column_windows(rows, cols, inv_diag, dofs: np.ndarray, tol: float = WINDOW_TOLERANCE,
+                   chunk: int = 64) -> ColumnWindows:
+    """A₀⁻¹ columns at the permuted ``dofs`` (from the banded factor) and their windows."""
+    out = compliance_rows(rows, cols, inv_diag, dofs, chunk)
+    n = out.shape[1]
+    lo = np.empty(len(dofs), np.int64)
+    hi = np.empty(len(dofs), np.int64)
+    for first in range(0, len(dofs), chunk):                  # in blocks: no n_cols × n temporaries
+        mag = np.abs(out[first:first + chunk])
         keep = mag > tol * mag.max(axis=1, keepdims=True)
-        lo[first:first + len(idx)] = np.argmax(keep, axis=1)
-        hi[first:first + len(idx)] = n - np.argmax(keep[:, ::-1], axis=1)
+        lo[first:first + chunk] = np.argmax(keep, axis=1)
+        hi[first:first + chunk] = n - np.argmax(keep[:, ::-1], axis=1)
     index = np.full(n, -1, np.int64)
     index[dofs] = np.arange(len(dofs))
     return ColumnWindows(out, lo, hi, index)
 
 
 @numba.njit(cache=True, inline="always")
-def window_entry(z_rows, z_lo, z_hi, c, j):
-    """Entry j (permuted row) of column c; zero outside its window (where it is below the
-    tolerance anyway, and the memory of far columns is not touched)."""
-    return z_rows[c, j] if z_lo[c] <= j < z_hi[c] else 0.0
+def column_at(z_rows, z_lo, z_hi, c, d, w):
+    """Column c at an element's point: Σ_b w_b·Z[d_b, c] for its 4 permuted DOFs d and weights
+    w; zero when the element lies outside the column's window (far wheels: the memory of their
+    columns is not touched)."""
+    first = min(min(d[0], d[1]), min(d[2], d[3]))
+    last = max(max(d[0], d[1]), max(d[2], d[3]))
+    if last < z_lo[c] or first >= z_hi[c]:
+        return 0.0
+    row = z_rows[c]
+    return row[d[0]] * w[0] + row[d[1]] * w[1] + row[d[2]] * w[2] + row[d[3]] * w[3]
 
 
 @numba.njit(cache=True)

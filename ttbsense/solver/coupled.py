@@ -232,7 +232,6 @@ def _static_state(infra: Infrastructure, train: Train, wheels: Wheels, settings:
     """
     n = infra.n_dofs
     nq = train.n_dofs
-    K0 = static_stiffness(infra)
     q0 = np.concatenate([rigid_ground_state(veh) for veh in train.vehicles])
     d, N, r = wheels.dofs[0], wheels.N[0], wheels.r_m[0]
     supports = unilateral_supports(infra)
@@ -245,7 +244,7 @@ def _static_state(infra: Infrastructure, train: Train, wheels: Wheels, settings:
         np.add.at(f, d, N * loads[:, None])
         if fast:
             return K0_factor.solve(f), q0, np.zeros(0, bool)
-        u, closed = _with_supports(solve, K0, f, supports, n)
+        u, closed = _with_supports(solve, static_stiffness(infra), f, supports, n)
         return u, q0, closed
     kp = train.per_wheel("primary_stiffness_N_m")
     mw = train.per_wheel("wheelset_mass_kg")
@@ -267,7 +266,7 @@ def _static_state(infra: Infrastructure, train: Train, wheels: Wheels, settings:
         (np.concatenate([v.reshape(nw, -1).ravel() for v in vv]),
          (np.concatenate([x.ravel() for x in rr]), np.concatenate([x.ravel() for x in cc]))),
         shape=(n + nq, n + nq))
-    Ks = sp.block_diag([K0, sp.csr_matrix(train.block("stiffness"))]) + coupling
+    Ks = sp.block_diag([static_stiffness(infra), sp.csr_matrix(train.block("stiffness"))]) + coupling
     sol, closed = _with_supports(solve, Ks, np.concatenate([f_u, f_q]), supports, n + nq)
     return sol[:n], sol[n:], closed
 

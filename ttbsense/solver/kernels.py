@@ -17,8 +17,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .banded import band_solve, band_solve_multi
-from .compliance import subtract_columns4, window_entry
+from .banded import band_solve
+from .compliance import column_at, subtract_columns4
 
 
 @numba.njit(cache=True)
@@ -37,20 +37,11 @@ def schur_matrices(z_rows, z_lo, z_hi, z_index, dofs, N0, W, E, kappa, H, H_cols
     Ge = np.zeros((nw, nw))
     for n in range(nt):
         for j in range(nw):
-            d = dofs[n, j]
-            first = min(min(d[0], d[1]), min(d[2], d[3]))
-            last = max(max(d[0], d[1]), max(d[2], d[3]))
             for i in range(nw):
                 gw = 0.0
                 ge = 0.0
                 for a in range(4):
-                    c = z_index[dofs[n, i, a]]
-                    if last < z_lo[c] or first >= z_hi[c]:     # wheel j outside the window
-                        continue
-                    row = z_rows[c]
-                    za = 0.0
-                    for b in range(4):
-                        za += row[d[b]] * N0[n, j, b]
+                    za = column_at(z_rows, z_lo, z_hi, z_index[dofs[n, i, a]], dofs[n, j], N0[n, j])
                     gw += W[n, i, a] * za
                     ge += E[n, i, a] * za
                 Gw[i, j] = gw
@@ -112,19 +103,6 @@ def _invert(A, G):
     A[:, :] = G[:, m:]
 
 
-def compliance_rows(rows, cols, inv_diag, dofs, chunk: int = 64) -> np.ndarray:
-    """Columns of A⁻¹ at the given permuted DOFs, returned as rows (len(dofs), n)."""
-    n = inv_diag.shape[0]
-    out = np.empty((len(dofs), n))
-    for start in range(0, len(dofs), chunk):
-        idx = dofs[start:start + chunk]
-        B = np.zeros((n, len(idx)))
-        B[idx, np.arange(len(idx))] = 1.0
-        band_solve_multi(rows, cols, inv_diag, B)
-        out[start:start + len(idx)] = B.T
-    return out
-
-
 @numba.njit(cache=True)
 def _dot4(w, x, d):
     return w[0] * x[d[0]] + w[1] * x[d[1]] + w[2] * x[d[2]] + w[3] * x[d[3]]
@@ -166,7 +144,7 @@ def _support_update(hTu, hB, h_k, h_c, h_gap, a1, closed):
 
 
 @numba.njit(cache=True)
-def _coupling_scratch(nw, nh, nq):
+def _coupling_scratch(nw, nq):
     """Work arrays of `_solve_coupling`, allocated once per crossing: e_w, e_e, R_s, S⁻¹R_s (nw),
     t_q, t_h (nq)."""
     return np.zeros(nw), np.zeros(nw), np.zeros(nw), np.zeros(nw), np.zeros(nq), np.zeros(nq)
@@ -479,7 +457,7 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
         Ah[i] = a0 * u[i]
         Bh[i] = a1 * u[i]
     s = np.zeros(nw)
-    scratch = _coupling_scratch(nw, nh, q.shape[0])
+    scratch = _coupling_scratch(nw, q.shape[0])
     for step in range(nt):
         if step > 0:
             _predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_mass,
