@@ -73,16 +73,16 @@ def column_windows(rows, cols, inv_diag, dofs: np.ndarray, tol: float = WINDOW_T
 
 
 @numba.njit(cache=True, inline="always")
-def column_at(z_rows, z_lo, z_hi, c, d, w):
-    """Column c at an element's point: Σ_b w_b·Z[d_b, c] for its 4 permuted DOFs d and weights
-    w; zero when the element lies outside the column's window (far wheels: the memory of their
-    columns is not touched)."""
-    first = min(min(d[0], d[1]), min(d[2], d[3]))
-    last = max(max(d[0], d[1]), max(d[2], d[3]))
-    if last < z_lo[c] or first >= z_hi[c]:
-        return 0.0
-    row = z_rows[c]
-    return row[d[0]] * w[0] + row[d[1]] * w[1] + row[d[2]] * w[2] + row[d[3]] * w[3]
+def element_span(d):
+    """(first, last) of an element's permuted DOFs d (4)."""
+    return min(min(d[0], d[1]), min(d[2], d[3])), max(max(d[0], d[1]), max(d[2], d[3]))
+
+
+@numba.njit(cache=True, inline="always")
+def outside(z_lo, z_hi, c, span):
+    """Whether an element (its `element_span`) lies outside column c's window: its entries there
+    are taken as zero and its memory is not touched (wheels far apart)."""
+    return span[1] < z_lo[c] or span[0] >= z_hi[c]
 
 
 @numba.njit(cache=True)

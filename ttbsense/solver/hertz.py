@@ -22,7 +22,7 @@ import scipy.sparse.linalg as spla
 
 from ..vehicle import GRAVITY_M_S2, static_wheel_loads_N
 from .banded import band_solve
-from .compliance import column_at
+from .compliance import element_span, outside
 from .kernels import (ACTIVE_SET_MAX_ITERATIONS, _advance, _advance_vehicle, _dot4, _matvec,
                       _predict, _record_state, _record_supports, _resolve, _step_arrays,
                       _support_loads, _support_update, _z_correct)
@@ -76,10 +76,18 @@ def point_compliance(z_rows, z_lo, z_hi, z_index, dofs, N):
     for n in range(nt):
         for i in range(nw):
             for j in range(nw):
+                d = dofs[n, j]
+                span = element_span(d)
                 acc = 0.0
                 for a in range(4):
-                    acc += N[n, i, a] * column_at(z_rows, z_lo, z_hi, z_index[dofs[n, i, a]],
-                                                  dofs[n, j], N[n, j])
+                    c = z_index[dofs[n, i, a]]
+                    if outside(z_lo, z_hi, c, span):
+                        continue
+                    row = z_rows[c]
+                    za = 0.0
+                    for b in range(4):
+                        za += row[d[b]] * N[n, j, b]
+                    acc += N[n, i, a] * za
                 G[n, i, j] = acc
     return G
 

@@ -18,7 +18,7 @@ import numba
 import numpy as np
 
 from .banded import band_solve
-from .compliance import column_at, subtract_columns4
+from .compliance import element_span, outside, subtract_columns4
 
 
 @numba.njit(cache=True)
@@ -37,11 +37,19 @@ def schur_matrices(z_rows, z_lo, z_hi, z_index, dofs, N0, W, E, kappa, H, H_cols
     Ge = np.zeros((nw, nw))
     for n in range(nt):
         for j in range(nw):
+            d = dofs[n, j]
+            span = element_span(d)
             for i in range(nw):
                 gw = 0.0
                 ge = 0.0
                 for a in range(4):
-                    za = column_at(z_rows, z_lo, z_hi, z_index[dofs[n, i, a]], dofs[n, j], N0[n, j])
+                    c = z_index[dofs[n, i, a]]
+                    if outside(z_lo, z_hi, c, span):              # wheel j far from this column
+                        continue
+                    row = z_rows[c]
+                    za = 0.0
+                    for b in range(4):
+                        za += row[d[b]] * N0[n, j, b]
                     gw += W[n, i, a] * za
                     ge += E[n, i, a] * za
                 Gw[i, j] = gw
