@@ -14,7 +14,7 @@ from ttbsense.scenario import Scenario
 from ttbsense.simulation import build, simulate
 from ttbsense.solver.banded import factorize, narrow_ordering
 from ttbsense.solver.coupled import wheel_kinematics
-from ttbsense.solver.hertz import local_compliance, static_contact, zhai_chen_coefficient
+from ttbsense.solver.hertz import axle_hertz_coefficient, local_compliance, static_contact, zhai_chen_coefficient
 from ttbsense.solver.newmark import time_grid
 from ttbsense.vehicle import static_wheel_loads_N
 
@@ -34,8 +34,12 @@ def test_zhai_chen_coefficient():
     assert 8e10 < zhai_chen_coefficient(0.46) < 9e10
 
 
-def test_static_compression_is_P_over_CH_to_the_two_thirds():
-    model = build(Scenario.from_dict({**BASE, "solver": {"contact": "hertz"}}))
+def test_static_compression_of_the_2d_axle_is_half_its_load_over_one_wheels_CH():
+    """Each of the axle's two wheels carries P/2: δ = ((P/2)/C_H)^(2/3) with one wheel's Zhai/Chen
+    C_H (0.074 mm under 109 kN; a single wheel under the whole axle load would sink 0.117 mm)."""
+    sc = Scenario.from_dict({**BASE, "solver": {"contact": "hertz"}})
+    assert axle_hertz_coefficient(sc.solver) == 2 * zhai_chen_coefficient(0.46)
+    model = build(sc)
     infra, train = model.infrastructure, model.train
     t = time_grid(infra.layout.travel_m, train.speed_m_s, 500.0)
     _, wheels = wheel_kinematics(infra, train, t, model.profile, False)
@@ -43,15 +47,15 @@ def test_static_compression_is_P_over_CH_to_the_two_thirds():
     K0 = infra.stiffness + sp.diags(infra.fixed.astype(float))
     fac = factorize(K0, narrow_ordering(K0, infra.dof_x_m))
     P = np.concatenate([static_wheel_loads_N(v) for v in train.vehicles])
-    CH = np.full(4, zhai_chen_coefficient(0.46))
+    CH = np.full(4, axle_hertz_coefficient(sc.solver))
     c_loc = local_compliance(infra, wheels)[0]
     u, q, F = static_contact(fac.solve, infra.n_dofs, wheels.dofs[0], wheels.N[0], wheels.r_m[0], CH, train,
                              P, c_loc)
     z = q[6:10]
     delta = (wheels.N[0] * u[wheels.dofs[0]]).sum(axis=1) - c_loc * P + wheels.r_m[0] - z
-    np.testing.assert_allclose(delta, (P / CH) ** (2 / 3), rtol=1e-10)
+    np.testing.assert_allclose(delta, (P / 2 / zhai_chen_coefficient(0.46)) ** (2 / 3), rtol=1e-10)
     np.testing.assert_allclose(F, P, rtol=1e-12)
-    assert np.all(delta > 1e-4) and np.all(delta < 2e-4)      # about 0.12 mm under 109 kN
+    assert np.all(delta > 7e-5) and np.all(delta < 8e-5)      # about 0.074 mm under 109 kN
 
 
 def test_stiff_hertz_contact_converges_to_the_bonded_ttb2d_reference():
@@ -234,7 +238,7 @@ def _energy_terms(model, raw):
 
     n0, n1 = np.arange(nt - 1), np.arange(1, nt)
     e["W_rail"] = cum((-0.5 * (F[:-1] * (Nu(n0, n1) - Nu(n0, n0)) + F[1:] * (Nu(n1, n1) - Nu(n1, n0)))).sum(1))
-    CH = zhai_chen_coefficient(0.46)
+    CH = 2 * zhai_chen_coefficient(0.46)                     # the axle's two wheels
     c = local_compliance(infra, W)
     delta = Nu(np.arange(nt), np.arange(nt)) + W.r_m - z - c * F
     e["V_contact"] = (0.4 * CH * np.maximum(delta, 0.0) ** 2.5 + 0.5 * c * F**2).sum(1)
@@ -327,7 +331,7 @@ def _predicted_resonance_hz(model, CH):
     """(static estimate, dynamic prediction) of the wheel-on-track resonance [Hz].
 
     Static: k_eff = (1/k_track + 1/k_H)⁻¹ with the track's point stiffness at the wheel from a
-    static solve of the FE model and k_H = (3/2)C_H^(2/3)P^(1/3); f = √((k_eff + k_p)/m_w)/2π.
+    static solve of the FE model and k_H = (3/2)(2C_H)^(2/3)P^(1/3) (the axle's two wheels in parallel); f = √((k_eff + k_p)/m_w)/2π.
     Dynamic: the track's receptance α(ω) at the wheel by harmonic solves (K − ω²M + iωC)x = N,
     contact k_c = (1/k_H + α)⁻¹; the peak of |z/r| = |k_c/(k_c + k_p + iωc_p − m_wω²)|
     (the bogie held still by its inertia); α carries the rail, sleeper and ballast masses."""
@@ -344,7 +348,7 @@ def _predicted_resonance_hz(model, CH):
     fix = sp.diags(infra.fixed.astype(float))
     k_track = 1.0 / (N @ spla.spsolve((infra.stiffness + fix).tocsc(), b)[d])
     P = static_wheel_loads_N(veh)[0]
-    k_H = 1.5 * CH ** (2 / 3) * P ** (1 / 3)
+    k_H = 1.5 * (2 * CH) ** (2 / 3) * P ** (1 / 3)        # the axle: two wheels of C_H in parallel
     mw, kp, cp = veh.wheelset_mass_kg[0], veh.primary_stiffness_N_m[0], veh.primary_damping_Ns_m[0]
     f_static = np.sqrt((1 / (1 / k_track + 1 / k_H) + kp) / mw) / (2 * np.pi)
     f = np.arange(10.0, 50.0, 0.1)
@@ -356,14 +360,15 @@ def _predicted_resonance_hz(model, CH):
 
 
 def test_linearised_contact_resonance_appears_in_the_axle_box_spectrum(tmp_path):
-    """The wheel on the track stiffness in series with the linearised Hertz spring: predicted
-    30.9 Hz (Zhai/Chen C_H; track 9.65e7 N/m, k_H 1.40e9 N/m), measured 30.6 Hz; with C_H × 0.01
-    (k_H 6.5e7 N/m) predicted 23.3 Hz, measured 22.6 Hz. The static estimate √((k_eff + k_p)/m_w)
-    (36.0 Hz, 24.0 Hz) lies above: the rail, sleepers and ballast near the wheel move with it
-    (~600 kg with the stiff contact, less when the soft contact isolates them). C_H × 0.25 moves
-    the peak by only 1 % (k_H ≫ k_track), too little to test; × 0.01 moves it by 26 %."""
+    """The wheel on the track stiffness in series with the linearised Hertz spring of the axle,
+    k_H = (3/2)(2C_H)^(2/3)P^(1/3): predicted 31.1 Hz (Zhai/Chen C_H per wheel; track 9.65e7 N/m,
+    k_H 2.22e9 N/m), measured 30.6 Hz; with C_H × 0.005 (k_H 6.5e7 N/m) predicted 23.3 Hz,
+    measured 22.6 Hz. The static estimate √((k_eff + k_p)/m_w) (36.4 Hz, 24.0 Hz) lies above: the
+    rail, sleepers and ballast near the wheel move with it (~600 kg with the stiff contact, less
+    when the soft contact isolates them). One wheel's C_H for the whole axle (k_H / 2^(2/3))
+    moves the peak by under 1 % (k_H ≫ k_track), too little to test; × 0.005 moves it by 26 %."""
     peaks, predictions = [], []
-    for CH in (zhai_chen_coefficient(0.46), 0.01 * zhai_chen_coefficient(0.46)):
+    for CH in (zhai_chen_coefficient(0.46), 0.005 * zhai_chen_coefficient(0.46)):
         sc = _resonance_case(tmp_path, CH)
         r = simulate(sc, observe_sensors=False)
         assert r.separation_events() == []

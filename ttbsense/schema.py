@@ -445,8 +445,10 @@ _DOC: dict[str, dict] = {
                          "and can separate). Hertz needs `interaction = true` and "
                          "`ttb2d_compat = false`.",
                          "TTB-2D (bonded); ZhaiChen (hertz)", "hertz"),
-    "solver.hertz_coefficient_N_m1_5": _d("Hertz coefficient C_H; absent: the Zhai/Chen formula from "
-                                          "`wheel_radius_m`.", "ZhaiChen", 9.0e10, allowed="> 0"),
+    "solver.hertz_coefficient_N_m1_5": _d("Hertz coefficient C_H of one wheel (the 2D model's axle, "
+                                          "two wheels sharing one compression, uses 2·C_H); absent: "
+                                          "the Zhai/Chen formula from `wheel_radius_m`.", "ZhaiChen",
+                                          9.0e10, allowed="> 0"),
     "solver.wheel_radius_m": _d("Wheel radius for the Zhai/Chen Hertz coefficient.", "ZhaiChen",
                                 0.43, allowed="> 0"),
     # ----------------------------------------------------------------------------------- output

@@ -41,7 +41,7 @@ class SolverSettings:
     newmark: str = "average_acceleration"
     ttb2d_compat: bool = False          # replicate TTB-2D's irregularity and start-up conventions
     contact: str = "bonded"             # "bonded" (TTB-2D) or "hertz" (can separate)
-    hertz_coefficient_N_m1_5: float | None = None   # C_H; None: Zhai/Chen from wheel_radius_m
+    hertz_coefficient_N_m1_5: float | None = None   # one wheel's C_H; None: Zhai/Chen from wheel_radius_m
     wheel_radius_m: float = 0.46
 
     def __post_init__(self):

@@ -32,10 +32,28 @@ log = logging.getLogger(__name__)
 NEWTON_MAX_ITERATIONS = 40
 
 
+WHEELS_PER_AXLE = 2      # one 2D "wheel" is an axle: two wheels on the two rails
+
+
 def zhai_chen_coefficient(wheel_radius_m: float) -> float:
-    """C_H = G^(−3/2) with G = 4.57·R^(−0.149)·10⁻⁸ m/N^(2/3) (conical profile) [N/m^1.5]."""
+    """One wheel's C_H = G^(−3/2) with G = 4.57·R^(−0.149)·10⁻⁸ m/N^(2/3) (conical profile)
+    [N/m^1.5]."""
     G = 4.57e-8 * wheel_radius_m ** -0.149
     return G ** -1.5
+
+
+def axle_hertz_coefficient(settings) -> float:
+    """C_H of the 2D model's contact, one axle: 2·C_H of one wheel [N/m^1.5].
+
+    The 2D wheel DOF is a wheelset on both rails, and the one rail beam is both rails, so the
+    two wheels share one compression δ; each carries C_H·δ^{3/2}, so the axle load is
+    F = 2·C_H·δ^{3/2}: δ = (F/2/C_H)^{2/3} = ((P/2)/C_H)^{2/3} (each wheel under half the axle
+    load) and the linearised stiffness dF/dδ = (3/2)·(2C_H)^{2/3}·F^{1/3}. ``settings``'
+    ``hertz_coefficient_N_m1_5`` (or the Zhai/Chen formula from ``wheel_radius_m``) is one
+    wheel's coefficient.
+    """
+    per_wheel = settings.hertz_coefficient_N_m1_5 or zhai_chen_coefficient(settings.wheel_radius_m)
+    return WHEELS_PER_AXLE * per_wheel
 
 
 def wheel_vehicle_matrices(train):
@@ -256,7 +274,7 @@ def static_contact(K0_solve, n: int, dofs, N, r, CH, train, loads_N, c_local=0.0
     The half car (and the sprung mass) is statically determinate on its wheels, so the contact
     forces are the static wheel loads P_i; the rail sags under them (``K0_solve(f)`` gives the
     infrastructure's displacements under the loads f, with its hanging sleepers where it has
-    some), each wheel sits δ_i = (P_i/C_H)^{2/3} below the rail surface (whose point under the
+    some), each wheel sits δ_i = (P_i/C_H)^{2/3} below the rail surface (C_H of the axle) (whose point under the
     load sags by N·u plus the in-element ``c_local``·P), and the suspension follows:
     K_v q = f_v + Bᵀ(k_p z). Returns (u, q with the wheel DOFs, F).
     """
@@ -297,7 +315,7 @@ def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
     x_front, wheels = wheel_kinematics(infra, train, t_s, profile, False)
     dofs_p = inv[wheels.dofs]
     nw = train.n_wheels
-    CH = np.full(nw, settings.hertz_coefficient_N_m1_5 or zhai_chen_coefficient(settings.wheel_radius_m))
+    CH = np.full(nw, axle_hertz_coefficient(settings))
     M, C, K, f, wheel_index = wheel_vehicle_matrices(train)
     loads = -np.concatenate([static_wheel_loads_N(veh) for veh in train.vehicles])
 
