@@ -168,9 +168,36 @@ def beam_frequencies_hz(K: sp.spmatrix, M: sp.spmatrix, fixed: np.ndarray, count
     return np.sqrt(np.clip(np.sort(lam), 0, None)) / (2 * np.pi)
 
 
+def rayleigh_frequencies(omega: np.ndarray, n_fixed: int, ttb2d_compat: bool = False) -> tuple[float, float]:
+    """(ω_a, ω_b) [rad/s] where the bridge's Rayleigh damping takes its ratio.
+
+    ``omega``: the bridge's circular frequencies, ascending, fixed DOFs removed. Physical (default):
+    its two lowest flexible modes (ω > 2π·1e-4 rad/s: spring modes count, rigid-body modes do
+    not). ``ttb2d_compat`` (TTB-2D §5.4, Q-eig): TTB-2D's big-diagonal method gives each of the
+    ``n_fixed`` fixed DOFs an eigenvalue λ = 1 (ω = 1 rad/s); it drops the lowest n_fixed
+    eigenvalues of that list and then skips r = max(0, 2 − n_fixed) "rigid modes", so ω_a, ω_b are
+    entries r + 1 and r + 2 of what remains: modes 3 and 4 on elastic supports alone, 2 and 3 with
+    one fixed DOF.
+    """
+    if ttb2d_compat:
+        listed = np.sort(np.concatenate([omega, np.ones(n_fixed)]))[n_fixed:]
+        r = max(0, 2 - n_fixed)
+        if len(listed) < r + 2:
+            raise ScenarioError("bridge.supports: TTB-2D's damping needs modes "
+                                f"{r + 1} and {r + 2}; the bridge has {len(listed)}")
+        return float(listed[r]), float(listed[r + 1])
+    flexible = omega[omega > 2 * np.pi * 1e-4]
+    if len(flexible) < 2:
+        raise ScenarioError("bridge.supports: the bridge has fewer than two flexible modes; "
+                            "allowed: supports that restrain rigid-body motion")
+    return float(flexible[0]), float(flexible[1])
+
+
 def build_infrastructure(layout: Layout, bridge: BridgeSpec, track: TrackSpec | None,
-                         damages: tuple = (), hanging: tuple = ()) -> Infrastructure:
-    """Assemble the track + bridge model for a layout (track=None: wheels run on the bridge).
+                         damages: tuple = (), hanging: tuple = (),
+                         ttb2d_compat: bool = False) -> Infrastructure:
+    """Assemble the track + bridge model for a layout (track=None: wheels run on the bridge;
+    ``ttb2d_compat``: TTB-2D's choice of the Rayleigh damping's modes, `rayleigh_frequencies`).
 
     The bridge mesh is the uniform grid of the layout with a node at every damage breakpoint
     (`damage.refine`: zone edges move a free node, crack refinements add nodes).
@@ -185,7 +212,8 @@ def build_infrastructure(layout: Layout, bridge: BridgeSpec, track: TrackSpec | 
     anchored = np.concatenate([sleepers, supports])
     local, key = refine(grid, edges, crack, anchored)
     EI, mu = section_properties(local, bridge.EI_Nm2, bridge.mass_kg_m, damages)
-    infra = _assemble(layout, bridge, track, layout.bridge_start_m + local, EI, mu, damages, hanging)
+    infra = _assemble(layout, bridge, track, layout.bridge_start_m + local, EI, mu, damages, hanging,
+                      ttb2d_compat)
     order = infra.dof_x_m.copy()
     order[infra.bridge.dof_w] = order[infra.bridge.dof_theta] = layout.bridge_start_m + key
     return dataclasses.replace(infra, dof_order_m=order)
@@ -210,7 +238,8 @@ def _resolve_hanging(hanging, layout: Layout) -> tuple[np.ndarray, np.ndarray, n
 
 
 def _assemble(layout: Layout, bridge_spec: BridgeSpec, track: TrackSpec | None,
-              x_bridge: np.ndarray, bridge_EI, bridge_mu, damages, hanging) -> Infrastructure:
+              x_bridge: np.ndarray, bridge_EI, bridge_mu, damages, hanging,
+              ttb2d_compat: bool = False) -> Infrastructure:
     has_track = track is not None
     if has_track:
         s = layout.sleeper_spacing_m
@@ -242,10 +271,7 @@ def _assemble(layout: Layout, bridge_spec: BridgeSpec, track: TrackSpec | None,
     Kb = Kb + springs.tocsr()
     sub = np.sort(np.concatenate([bridge.dof_w, bridge.dof_theta]))
     f_bridge = beam_frequencies_hz(Kb[sub][:, sub], Mb[sub][:, sub], fixed[sub])
-    omega = 2 * np.pi * f_bridge[f_bridge > 1e-4]
-    if len(omega) < 2:
-        raise ScenarioError("bridge.supports: the bridge has fewer than two flexible modes; "
-                            "allowed: supports that restrain rigid-body motion")
+    omega = rayleigh_frequencies(2 * np.pi * f_bridge, int(fixed[sub].sum()), ttb2d_compat)
     alpha_b, beta_b = rayleigh_coefficients(bridge_spec.damping_ratio, omega[0], omega[1])
     K = Kb
     M = Mb

@@ -437,8 +437,10 @@ _DOC: dict[str, dict] = {
                          "Newmark1959; TTB-2D: Calc.Solver.NewMark_damp", "damped"),
     "solver.ttb2d_compat": _d("Replicate TTB-2D's conventions for parity runs: per-wheel profile "
                               "zeroing, backward-difference ṙ and r̈, no profile under wheels off "
-                              "the rail, the bisection end time and the moving-force start from an "
-                              "undeformed track (README, Deliberate differences from TTB-2D).",
+                              "the rail, the bisection end time, the moving-force start from an "
+                              "undeformed track, and the Rayleigh damping's modes (after 2 − fixed "
+                              "DOFs \"rigid modes\": modes 3 and 4 on elastic supports alone) "
+                              "(README, Deliberate differences from TTB-2D).",
                               "TTB-2D", True),
     "solver.contact": _d('Wheel–rail contact: "bonded" (TTB-2D: the wheel follows the rail) or '
                          '"hertz" (the wheels are DOFs meeting the rail through F = C_H·⟨δ⟩₊^{3/2} '

@@ -68,7 +68,8 @@ def build(scenario: Scenario, infrastructure: Infrastructure | None = None) -> M
     reuse one already built for the same `infrastructure_key`)."""
     layout = layout_of(scenario)
     infra = infrastructure or build_infrastructure(layout, scenario.bridge, scenario.track,
-                                                   scenario.damage, scenario.hanging_sleepers)
+                                                   scenario.damage, scenario.hanging_sleepers,
+                                                   scenario.solver.ttb2d_compat)
     _, offsets = axle_layout(scenario.vehicles)
     train = Train(tuple(vehicle_model(v) for v in scenario.vehicles), tuple(offsets),
                   scenario.speed_m_s, scenario.defects)
@@ -77,9 +78,10 @@ def build(scenario: Scenario, infrastructure: Infrastructure | None = None) -> M
 
 def infrastructure_key(scenario: Scenario) -> str:
     """Scenarios with equal keys have identical track + bridge models (layout, bridge, track,
-    damage, hanging sleepers), so they can share one model and its factorisations."""
+    damage, hanging sleepers, TTB-2D's damping modes), so they can share one model and its
+    factorisations."""
     return repr((layout_of(scenario), scenario.bridge, scenario.track, scenario.damage,
-                 scenario.hanging_sleepers))
+                 scenario.hanging_sleepers, scenario.solver.ttb2d_compat))
 
 
 def simulate(scenario: Scenario, *, observe_sensors: bool = True) -> Result:
