@@ -11,6 +11,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from ttbsense.dataset import open_dataset
+from ttbsense.errors import ScenarioError
 from ttbsense.scenario import Scenario
 from ttbsense.simulation import simulate
 from ttbsense.writers.parquet import CARD_KEY, Crossing, write_dataset, write_fields
@@ -123,8 +124,10 @@ def test_a_crash_while_writing_leaves_no_partial_shard(tmp_path, monkeypatch):
     monkeypatch.setattr(writer.pq, "write_table", broken)
     with pytest.raises(OSError):
         write_dataset(tmp_path / "broken", crossings())
-    left = [p for p in (tmp_path / "broken").rglob("*") if p.is_file()]
-    assert left == []
+    left = [p.name for p in (tmp_path / "broken").rglob("*") if p.is_file()]
+    assert left == ["ttbsense.json"]                       # only the marker, saying incomplete
+    with pytest.raises(ScenarioError, match="incomplete.*Rerun"):
+        open_dataset(tmp_path / "broken")
 
 
 def test_full_field_export(tmp_path):

@@ -33,6 +33,7 @@ import logging
 import math
 import time
 import tomllib
+from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,6 +41,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from .ownership import claim, fingerprint, locked, write_marker
 from .storage import Store
 from .errors import ScenarioError, check_keys, require, unknown_name
 from .scenario import Scenario
@@ -440,9 +442,14 @@ MANIFEST = "manifest.parquet"
 
 
 def _read_manifest(store: Store) -> dict[int, dict]:
+    """The manifest's rows by solve; a damaged manifest is reported and every solve redone."""
     if not store.exists(MANIFEST):
         return {}
-    return {r["solve"]: r for r in store.read_table(MANIFEST).to_pylist()}
+    try:
+        return {r["solve"]: r for r in store.read_table(MANIFEST).to_pylist()}
+    except (pa.ArrowException, OSError) as err:
+        log.warning("%s: %s is unreadable (%s); redoing every solve", store, MANIFEST, err)
+        return {}
 
 
 def _write_manifest(store: Store, rows: dict[int, dict]) -> None:
@@ -450,27 +457,40 @@ def _write_manifest(store: Store, rows: dict[int, dict]) -> None:
         pq.write_table(pa.Table.from_pylist([rows[k] for k in sorted(rows)]), tmp)
 
 
+def recipe_fingerprint(recipe: Recipe, tasks: list[Task]) -> str:
+    """SHA-256 of the resolved recipe and its plan: what a resume must match (the shard size
+    only regroups the same rows and is left out)."""
+    described = {k: v for k, v in dataclasses.asdict(recipe).items() if k != "shard_size"}
+    return fingerprint(itertools.chain([described], ((t.solve, t.crossing_ids, t.splits, t.scenario,
+                                                      t.sensor_seeds) for t in tasks)))
+
+
 def generate(recipe: Recipe, root, *, workers: int = 1, scheduler: str | None = None,
-             progress: bool = True, recordings: int = 0) -> dict:
+             progress: bool = True, recordings: int = 0, restart: bool = False) -> dict:
     """Run (or resume) a campaign into ``root`` (a local folder, a URI pyarrow understands such
     as ``s3://bucket/prefix``, or a (pyarrow filesystem, path) pair); returns a summary.
 
     ``recordings``: write Rerun recordings of the first that many solves to ``root/recordings``.
+    The folder must be new, empty or this recipe's dataset (`ttbsense.ownership`); ``restart``:
+    start over in a dataset of another recipe (only its own files are removed).
     """
     from tqdm import tqdm
 
     store = Store(root)
     mapper, closer = _executor(workers, scheduler)
-    bar = None
+    bar, held = None, ExitStack()
     try:
         if scheduler is None and closer is not None:          # workers import while we validate
             for _ in range(workers):
                 closer.submit(_warm_up)
         tasks = plan(recipe)
+        fp = recipe_fingerprint(recipe, tasks)
         tasks = [dataclasses.replace(t, recording=(store.spec, f"recordings/crossing-{t.crossing_ids[0]:05d}.rrd"))
                  if t.solve < recordings else t for t in tasks]
         info = validate(recipe, tasks)
         log.info("recipe %s: %d solves, %d crossings", recipe.name, info["solves"], info["crossings"])
+        held.enter_context(locked(store))
+        claim(store, fp, restart=restart, command="ttbsense generate RECIPE --out DIR")
         manifest = _read_manifest(store)
         shards = [tasks[i:i + recipe.shard_size] for i in range(0, len(tasks), recipe.shard_size)]
         specs = Scenario.from_dict(tasks[0].scenario).sensors
@@ -499,13 +519,16 @@ def generate(recipe: Recipe, root, *, workers: int = 1, scheduler: str | None = 
                         log.warning("crossing %d failed: %s", task.solve, err)
                     bar.update(1)
             _write_manifest(store, manifest)
+        summary = _finish(recipe, store, specs, n_samples, {t.solve: manifest[t.solve] for t in tasks},
+                          time.perf_counter() - start)
+        write_marker(store, fp, True, solves=summary["solves"], failed=summary["failed"])
     finally:
         if bar is not None:
             bar.close()
         if closer is not None:
             (closer.shutdown if hasattr(closer, "shutdown") else closer.close)()
-    return _finish(recipe, store, specs, n_samples, {t.solve: manifest[t.solve] for t in tasks},
-                   time.perf_counter() - start)
+        held.close()
+    return summary
 
 
 def _complete(store: Store, manifest: dict, shard: list[Task], name: str) -> bool:
@@ -515,7 +538,8 @@ def _complete(store: Store, manifest: dict, shard: list[Task], name: str) -> boo
     if any(r is None or r.get("shard") != name or (r["status"] == "done" and not r.get("part"))
            for r in rows):
         return False
-    return all(store.exists(f"parts/signals-{p}.parquet") for p in {r["part"] for r in rows if r["status"] == "done"})
+    return all(store.readable_parquet(f"parts/{kind}-{p}.parquet") for kind in ("signals", "labels")
+               for p in {r["part"] for r in rows if r["status"] == "done"})
 
 
 def _lists(specs) -> list[str]:

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from . import __version__
 from .atomic import write_text
-from .errors import ScenarioError
+from .errors import USER_ERRORS, ScenarioError
 
 log = logging.getLogger("ttbsense")
 
@@ -68,7 +68,7 @@ def _generate(args) -> int:
           f"{info['estimated_cpu_s'] / max(args.workers, 1):.0f} s on {args.workers} worker(s){start_up} "
           f"and {info['estimated_bytes'] / 2**20:.0f} MiB of signals")
     s = generate(recipe, args.out, workers=args.workers, scheduler=args.scheduler,
-                 progress=not args.no_progress, recordings=args.recordings)
+                 progress=not args.no_progress, recordings=args.recordings, restart=args.restart)
     rate = s["solves"] / s["seconds"] if s["seconds"] else float("nan")
     print(f"done: {s['solves']} solves ({s['failed']} failed) in {s['seconds']:.1f} s "
           f"({rate:.2f} solves/s); splits {s['splits']}; dataset in {args.out}")
@@ -78,7 +78,14 @@ def _generate(args) -> int:
 def _inspect(args) -> int:
     from .dataset import open_dataset
 
-    d = open_dataset(args.dataset)
+    from .ownership import DatasetFolderError, check_complete
+
+    d = open_dataset(args.dataset, allow_incomplete=True)
+    try:
+        check_complete(d.store)
+        incomplete = None
+    except DatasetFolderError as err:
+        incomplete = err
     card = d.card
     c = d.crossings()
     print(f"{card['name']} ({card['generator']}): {c.num_rows} crossings, splits {card['splits']}")
@@ -89,6 +96,9 @@ def _inspect(args) -> int:
             for v in c[col].to_pylist():
                 counts[v] = counts.get(v, 0) + 1
             print(f"{col}: {dict(sorted(counts.items(), key=lambda kv: str(kv[0])))}")
+    if incomplete is not None:
+        print(f"ttbsense: warning: {incomplete}", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -203,6 +213,9 @@ def main(argv: list[str] | None = None) -> int:
     gen.add_argument("--scheduler", help="Dask scheduler address (instead of local processes)")
     gen.add_argument("--recordings", type=int, default=2, help="Rerun recordings of the first N solves")
     gen.add_argument("--no-progress", action="store_true", help="no progress bar")
+    gen.add_argument("--restart", action="store_true",
+                     help="start over in a dataset folder of another recipe (removes only the "
+                          "dataset's own files)")
     gen.set_defaults(func=_generate)
     ins = sub.add_parser("inspect", help="print a dataset's card and label counts")
     ins.add_argument("dataset", help="dataset folder")
@@ -238,13 +251,39 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=args.log_level.upper(), format="%(levelname)s %(name)s: %(message)s")
     try:
         return args.func(args)
-    except ScenarioError as err:
-        print(f"ttbsense: error: {err}", file=sys.stderr)
-        return 2
     except BrokenPipeError:                      # output piped into head, less, …: not an error
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 0
+    except BaseException as err:                 # noqa: BLE001 (every error ends as one line)
+        if isinstance(err, SystemExit):
+            raise
+        message, code = user_message(err, args.command)
+        log.debug("traceback of the error below", exc_info=True)
+        print(f"ttbsense: {message}", file=sys.stderr)
+        return code
+
+
+def user_message(err: BaseException, command: str) -> tuple[str, int]:
+    """The one line the command line prints for ``err``, and its exit status."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    resume = "rerun the same command to resume" if command == "generate" else "rerun the command"
+    if isinstance(err, USER_ERRORS):
+        return f"error: {err}", 2
+    if isinstance(err, KeyboardInterrupt):
+        return f"interrupted — {resume}", 130
+    if isinstance(err, BrokenProcessPool):
+        return (f"error: a worker process died (killed, or out of memory: try fewer --workers); "
+                f"{resume}"), 1
+    if isinstance(err, MemoryError):
+        return ("error: out of memory; make the scenario smaller (shorter geometry lengths, larger "
+                "solver.dt_s, fewer sensors) or use fewer --workers"), 1
+    if isinstance(err, OSError):
+        where = f" {err.filename!r}" if err.filename else ""
+        return f"error: cannot write or read{where}: {err.strerror or err}; {resume} once it is fixed", 1
+    return (f"internal error, please report it with the output of --log-level DEBUG: "
+            f"{type(err).__name__}: {err}"), 70
 
 
 if __name__ == "__main__":

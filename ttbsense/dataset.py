@@ -9,6 +9,7 @@ import pyarrow as pa
 import pyarrow.dataset as ds
 
 from .errors import ScenarioError, unknown_name
+from .ownership import check_complete
 from .storage import Store
 from .writers.parquet import CARD_KEY
 
@@ -17,9 +18,11 @@ class Dataset:
     """A dataset written by ``ttbsense.writers.parquet.write_dataset`` or a campaign, in a local
     folder or on any filesystem pyarrow understands (`ttbsense.storage.Store`)."""
 
-    def __init__(self, root):
+    def __init__(self, root, allow_incomplete: bool = False):
         self.store = Store(root)
         self.root = self.store.base
+        if not allow_incomplete:
+            check_complete(self.store)
         if not self.store.exists("crossings.parquet"):
             raise ScenarioError(f"dataset: {str(self.store)!r} has no crossings.parquet")
 
@@ -64,6 +67,9 @@ class Dataset:
         return pl.from_arrow(self.table(split)).lazy()
 
 
-def open_dataset(root) -> Dataset:
-    """Open a dataset: a local folder, a URI (``s3://…``) or a (pyarrow filesystem, path) pair."""
-    return Dataset(root)
+def open_dataset(root, allow_incomplete: bool = False) -> Dataset:
+    """Open a dataset: a local folder, a URI (``s3://…``) or a (pyarrow filesystem, path) pair.
+
+    An incomplete dataset (its generation stopped before the end) is refused unless
+    ``allow_incomplete``: rerunning the same ``ttbsense generate`` finishes it."""
+    return Dataset(root, allow_incomplete)

@@ -10,6 +10,15 @@ class ScenarioError(ValueError):
     """Bad scenario input. The message names the field, the value and what is allowed."""
 
 
+class SolverDivergenceError(RuntimeError):
+    """The time integration blew up (non-finite or absurd contact forces); the message says
+    which setting to change."""
+
+
+#: Errors the user can fix from their message: the command line prints the message, no traceback.
+USER_ERRORS = (ScenarioError, SolverDivergenceError)
+
+
 def closest(name: str, valid: Iterable[str]) -> str | None:
     """Closest valid name to ``name`` (case-insensitive), or None if nothing is close."""
     valid = list(valid)

@@ -10,6 +10,7 @@ into place (object stores show an object only once it is complete).
 
 from __future__ import annotations
 
+import logging
 import os
 import shutil
 import tempfile
@@ -25,6 +26,8 @@ import pyarrow.parquet as pq
 from .atomic import atomic_path
 
 COPY_CHUNK_BYTES = 8 * 2**20
+
+log = logging.getLogger(__name__)
 
 
 class Store:
@@ -107,6 +110,17 @@ class Store:
             self.path(rel).unlink(missing_ok=True)
         elif self.exists(rel):
             self.fs.delete_file(self.path(rel))
+
+    def readable_parquet(self, rel: str) -> bool:
+        """Whether ``rel`` exists and its Parquet footer reads (a truncated file does not)."""
+        if not self.exists(rel):
+            return False
+        try:
+            self.parquet_file(rel).metadata
+        except (pa.ArrowException, OSError) as err:
+            log.warning("%s: %s is damaged (%s); it will be rewritten", self, rel, err)
+            return False
+        return True
 
     def read_table(self, rel: str) -> pa.Table:
         return pq.read_table(self.path(rel), filesystem=self.fs)

@@ -16,6 +16,7 @@ import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from ..errors import SolverDivergenceError
 from ..irregularity import Profile
 from ..model import Infrastructure
 from ..vehicle import GRAVITY_M_S2, VehicleModel, rigid_ground_state, static_wheel_loads_N
@@ -496,10 +497,6 @@ def raw_response(c: CrossingArrays, rec: np.ndarray, out: tuple, settings: Solve
         support_force_N=hforce, support_closed=hclosed, active_set_passes=passes,
         n_dofs=n_dofs, bandwidth=bandwidth, timings_s=timings,
     )
-
-
-class SolverDivergenceError(RuntimeError):
-    """The time integration blew up (non-finite or absurd contact forces)."""
 
 
 def _check_divergence(force: np.ndarray, u: np.ndarray, loads: np.ndarray, t_s: np.ndarray,

@@ -30,6 +30,7 @@ import pyarrow.compute
 import pyarrow.parquet as pq
 
 from .. import __version__
+from ..ownership import claim, locked, write_marker
 from ..storage import Store
 
 CARD_KEY = "ttbsense.dataset_card"
@@ -243,8 +244,20 @@ def write_metadata(root, labels: pa.Table, specs, n_samples: dict[str, int], car
 def write_dataset(root, crossings: list[Crossing], *, name: str = "ttbsense dataset",
                   description: str = "", shard_size: int = 500, fields: bool = False):
     """Write (or overwrite) a dataset (a local folder, a URI or a (filesystem, path) pair; see
-    `ttbsense.storage`) from crossings that carry observations; returns ``root``."""
+    `ttbsense.storage`) from crossings that carry observations; returns ``root``.
+
+    ``root`` must be new, empty or a ttbsense dataset (`ttbsense.ownership`): an earlier
+    dataset's own files are removed first, any other file stays."""
     store = Store(root)
+    with locked(store):
+        claim(store, None, restart=True)
+        _write_dataset(store, crossings, name, description, shard_size, fields)
+        write_marker(store, None, True)
+    return root
+
+
+def _write_dataset(store: Store, crossings: list[Crossing], name: str, description: str,
+                   shard_size: int, fields: bool) -> None:
     specs = crossings[0].result.scenario.sensors
     n_samples = sample_counts(crossings)
     splits: dict[str, list[Crossing]] = {}
@@ -261,7 +274,6 @@ def write_dataset(root, crossings: list[Crossing], *, name: str = "ttbsense data
     if fields:
         for c in crossings:
             write_fields(c.result, f"fields/crossing-{c.crossing_id:05d}.parquet", store)
-    return root
 
 
 def write_fields(result, path, store: Store | None = None):

@@ -1,0 +1,192 @@
+"""Issue 18: nothing lost (owned dataset folders), nothing escapes (names that become paths),
+every error clear (one line from the command line, before any work)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import socket
+import subprocess
+import sys
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+
+import ttbsense.campaign as campaign
+from ttbsense.campaign import generate, load_recipe
+from ttbsense.cli import main
+from ttbsense.dataset import open_dataset
+from ttbsense.errors import ScenarioError
+from ttbsense.ownership import LOCK, MARKER
+
+ROOT = Path(__file__).parents[1]
+SMOKE = ROOT / "datasets" / "smoke.toml"
+
+
+def small(**changes):
+    """The smoke recipe cut to 2 solves (4 crossings) in 1 shard: a few seconds a run."""
+    return dataclasses.replace(load_recipe(SMOKE), **{"crossings": 2, **changes})
+
+
+def data_bytes(root: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted((root / "data").glob("*.parquet"))}
+
+
+@pytest.fixture(scope="module")
+def done(tmp_path_factory):
+    """A finished dataset of `small()` and its files' bytes."""
+    root = tmp_path_factory.mktemp("done")
+    generate(small(), root, progress=False)
+    return root
+
+
+# ---- 1. a dataset folder is owned -------------------------------------------------------------
+
+def test_a_foreign_folder_is_refused_and_left_intact(tmp_path, capsys):
+    (tmp_path / "data").mkdir()
+    mine = {tmp_path / "data" / "my_measurements.parquet": b"PAR1 user data",
+            tmp_path / "README.md": b"# my notes\n"}
+    for p, b in mine.items():
+        p.write_bytes(b)
+    code = main(["generate", str(SMOKE), "--out", str(tmp_path), "--workers", "1", "--no-progress"])
+    err = capsys.readouterr().err
+    assert code != 0
+    assert "not a ttbsense dataset" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert {p: p.read_bytes() for p in mine} == mine
+    assert sorted(p.name for p in tmp_path.rglob("*")) == ["README.md", "data", "my_measurements.parquet"]
+    with pytest.raises(ScenarioError, match="not a ttbsense dataset"):          # the Python API too
+        generate(small(), tmp_path, progress=False, restart=True)
+
+
+def test_out_that_is_a_file_is_a_clear_error(tmp_path, capsys):
+    (tmp_path / "f").write_text("x")
+    assert main(["generate", str(SMOKE), "--out", str(tmp_path / "f"), "--workers", "1",
+                 "--no-progress"]) != 0
+    err = capsys.readouterr().err
+    assert "is a file" in err and "Traceback" not in err
+    assert (tmp_path / "f").read_text() == "x"
+
+
+def test_a_resume_with_another_recipe_is_refused_and_restart_starts_over(done, tmp_path):
+    root = tmp_path / "d"
+    generate(small(), root, progress=False)
+    (root / "data" / "mine.csv").write_text("keep")
+    (root / "notes.txt").write_text("keep")
+    marker = json.loads((root / MARKER).read_text())
+    assert marker["complete"] and len(marker["fingerprint"]) == 64
+    for other in (small(seed=8), small(noise_realisations=3),
+                  small(base={**small().base, "sensors": {"layouts": ["drive_by"]}})):
+        with pytest.raises(ScenarioError, match=r"cannot be resumed.*another recipe.*--restart"):
+            generate(other, root, progress=False)
+    assert data_bytes(root) == data_bytes(done)                              # untouched
+    generate(small(seed=8), root, progress=False, restart=True)
+    assert (root / "data" / "mine.csv").read_text() == "keep" and (root / "notes.txt").read_text() == "keep"
+    assert data_bytes(root) != data_bytes(done)
+    seeds = set(open_dataset(root).crossings()["sensor_seed"].to_pylist())
+    assert seeds.isdisjoint(open_dataset(done).crossings()["sensor_seed"].to_pylist())
+    generate(small(), root, progress=False, restart=True)                    # and back: same bytes
+    assert data_bytes(root) == data_bytes(done)
+
+
+def test_the_same_recipe_resumes_whatever_the_shard_size(done, tmp_path):
+    generate(small(shard_size=1), tmp_path, progress=False)
+    generate(small(), tmp_path, progress=False)
+    assert data_bytes(tmp_path) == data_bytes(done)
+
+
+def test_a_second_run_into_a_busy_folder_is_refused(tmp_path, capsys):
+    tmp_path.mkdir(exist_ok=True)
+    (tmp_path / LOCK).write_text(json.dumps({"pid": os.getpid(), "hostname": socket.gethostname()}))
+    with pytest.raises(ScenarioError, match=r"being written by another run \(pid \d+"):
+        generate(small(), tmp_path, progress=False)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [LOCK]              # nothing else written
+    assert main(["generate", str(SMOKE), "--out", str(tmp_path), "--workers", "1", "--no-progress"]) == 2
+    assert "another run" in capsys.readouterr().err
+
+
+def test_a_stale_lock_of_a_killed_run_is_taken_over(done, tmp_path):
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    (tmp_path / LOCK).write_text(json.dumps({"pid": dead.pid, "hostname": socket.gethostname()}))
+    generate(small(), tmp_path, progress=False)
+    assert data_bytes(tmp_path) == data_bytes(done) and not (tmp_path / LOCK).exists()
+
+
+def test_two_runs_at_once_one_is_refused(tmp_path):
+    """Two processes into one folder: exactly one writes it, the other exits with an error."""
+    code = ("import sys; from ttbsense.cli import main; sys.exit(main(['generate', sys.argv[1], '--out', "
+            "sys.argv[2], '--workers', '1', '--no-progress']))")
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    runs = [subprocess.Popen([sys.executable, "-c", code, str(SMOKE), str(tmp_path)], env=env,
+                             stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True) for _ in range(2)]
+    outcomes = sorted((r.wait(timeout=600), r.stderr.read()) for r in runs)
+    assert outcomes[0][0] == 0 and outcomes[1][0] == 2, outcomes
+    assert "another run" in outcomes[1][1] and "Traceback" not in outcomes[1][1]
+    assert open_dataset(tmp_path).crossings().num_rows == 12
+
+
+def test_an_interrupted_dataset_is_flagged_until_resumed(done, tmp_path, monkeypatch, capsys):
+    real = campaign._finish
+
+    def disk_full(*a, **k):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(campaign, "_finish", disk_full)
+    with pytest.raises(OSError):
+        generate(small(), tmp_path, progress=False)
+    with pytest.raises(ScenarioError, match=r"incomplete.*Rerun the same `ttbsense generate"):
+        open_dataset(tmp_path)
+    assert (tmp_path / "manifest.parquet").exists() and json.loads((tmp_path / MARKER).read_text())["complete"] is False
+    monkeypatch.setattr(campaign, "_finish", real)
+    generate(small(), tmp_path, progress=False)                            # resumes and completes
+    assert open_dataset(tmp_path).crossings().num_rows == 4
+    assert data_bytes(tmp_path) == data_bytes(done)
+
+
+def test_inspect_flags_an_incomplete_dataset(done, tmp_path, capsys):
+    import shutil
+
+    shutil.copytree(done, tmp_path / "d")
+    marker = json.loads((tmp_path / "d" / MARKER).read_text())
+    (tmp_path / "d" / MARKER).write_text(json.dumps({**marker, "complete": False}))
+    assert main(["inspect", str(tmp_path / "d")]) == 1
+    out = capsys.readouterr()
+    assert "4 crossings" in out.out and "incomplete" in out.err and "Rerun" in out.err
+
+
+@pytest.mark.parametrize("damaged", ["manifest.parquet", "parts/signals-000000.parquet",
+                                     "parts/labels-000000.parquet"])
+def test_a_truncated_state_file_heals_on_resume(done, tmp_path, damaged):
+    generate(small(), tmp_path, progress=False)
+    f = tmp_path / damaged
+    f.write_bytes(f.read_bytes()[:100])
+    summary = generate(small(), tmp_path, progress=False)
+    assert summary["failed"] == 0
+    assert pq.read_metadata(f).num_rows > 0
+    assert data_bytes(tmp_path) == data_bytes(done)
+
+
+def test_write_dataset_removes_its_own_stale_shards_and_keeps_foreign_files(tmp_path):
+    from ttbsense.writers.parquet import Crossing, write_dataset
+    from ttbsense.simulation import simulate
+    from ttbsense.scenario import Scenario
+
+    sc = Scenario.from_dict({"train": {"preset": "Manchester_x1", "speed_km_h": 120},
+                             "bridge": {"length_m": 8}, "geometry": {"approach_length_m": 3, "after_length_m": 2},
+                             "solver": {"max_frequency_hz": 100},
+                             "sensors": {"sensor": [{"id": "a", "kind": "bridge_accelerometer", "x_m": 4.0}]}})
+    r = simulate(sc)
+    write_dataset(tmp_path, [Crossing(i, "train", r) for i in range(3)], shard_size=1)
+    assert len(data_bytes(tmp_path)) == 3
+    (tmp_path / "data" / "mine.parquet").write_bytes(b"keep")
+    write_dataset(tmp_path, [Crossing(0, "train", r)], shard_size=1)
+    assert sorted(data_bytes(tmp_path)) == ["mine.parquet", "train-00000-of-00001.parquet"]
+    assert open_dataset(tmp_path).crossings().num_rows == 1
+    foreign = tmp_path / "foreign"
+    foreign.mkdir()
+    (foreign / "x.txt").write_text("mine")
+    with pytest.raises(ScenarioError, match="not a ttbsense dataset"):
+        write_dataset(foreign, [Crossing(0, "train", r)])
+    assert [p.name for p in foreign.iterdir()] == ["x.txt"]
