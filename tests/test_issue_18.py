@@ -190,3 +190,178 @@ def test_write_dataset_removes_its_own_stale_shards_and_keeps_foreign_files(tmp_
     with pytest.raises(ScenarioError, match="not a ttbsense dataset"):
         write_dataset(foreign, [Crossing(0, "train", r)])
     assert [p.name for p in foreign.iterdir()] == ["x.txt"]
+
+
+# ---- 2. names that become paths -------------------------------------------------------------
+
+BASE = {"train": {"preset": "Manchester_x1", "speed_km_h": 120}}
+
+
+@pytest.mark.parametrize("name", ["../../x", "/tmp/abs", "a/b", "..", ".hidden", "c:\\x", "a\x00b", "", "x" * 200])
+def test_a_scenario_name_that_would_leave_the_folder_is_refused(name, tmp_path, capsys):
+    from ttbsense.scenario import Scenario
+
+    with pytest.raises(ScenarioError, match=r"name: got .*allowed: a file name"):
+        Scenario.from_dict({**BASE, "name": name})
+    if "\x00" in name:
+        return                                          # TOML strings cannot hold NUL
+    f = tmp_path / "s.toml"
+    f.write_text(f"name = {json.dumps(name)}\n[train]\npreset = 'Manchester_x1'\nspeed_km_h = 120\n")
+    out = tmp_path / "deep" / "out"
+    for argv in (["run", str(f), "--out", str(out)], ["plot", str(f), "--out", str(out)]):
+        assert main(argv) == 2
+        assert "name: got" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.rglob("*")) == ["s.toml"]
+
+
+def test_a_recipe_name_or_split_name_that_would_leave_the_folder_is_refused(tmp_path):
+    from ttbsense.campaign import recipe_from_dict
+
+    for bad, key in (({"name": "../../x"}, "recipe.name"), ({"splits": {"../../evil": 1.0}}, "recipe.splits"),
+                     ({"splits": {"/abs": 0.5, "b": 0.5}}, "recipe.splits"),
+                     ({"splits": {"hold_out": "train.speed_km_h", "../t": [1, 2]}}, "recipe.splits")):
+        with pytest.raises(ScenarioError, match=rf"{key}: got '[^']*'; allowed: a file name"):
+            recipe_from_dict({"base": BASE, **bad})
+
+
+def test_write_dataset_refuses_a_split_name_that_is_a_path(tmp_path):
+    from ttbsense.writers.parquet import Crossing, write_dataset
+
+    with pytest.raises(ScenarioError, match=r"split: got '../../evil'"):
+        write_dataset(tmp_path / "d", [Crossing(0, "../../evil", None)])
+    assert list(tmp_path.iterdir()) == []
+
+
+# ---- 3. every error clear, before any work ---------------------------------------------------
+
+SPEED = "train.speed_km_h"
+BAD_RECIPES = [   # (recipe changes, the key the message must name, a phrase of what is allowed)
+    ({"crossings": 2.7}, "recipe.crossings", "an integer"),
+    ({"crossings": 0}, "recipe.crossings", "an integer"),
+    ({"crossings": True}, "recipe.crossings", "an integer"),
+    ({"crossings": 10**8}, "recipe.crossings", "200000"),
+    ({"seed": 7.9}, "recipe.seed", "an integer"),
+    ({"seed": -1}, "recipe.seed", "an integer >= 0"),
+    ({"shard_size": 0}, "recipe.shard_size", "an integer >= 1"),
+    ({"noise_realisations": 0.5}, "recipe.noise_realisations", "an integer"),
+    ({"trains_per_state": 0}, "recipe.trains_per_state", "an integer"),
+    ({"parameters": {SPEED: {"uniform": [150, 90]}}}, "uniform", "low <= high"),
+    ({"parameters": {SPEED: {"uniform": [150]}}}, "uniform", "two finite numbers"),
+    ({"parameters": {SPEED: {"uniform": "fast"}}}, "uniform", "two finite numbers"),
+    ({"parameters": {SPEED: {"uniform": [90, float("nan")]}}}, "uniform", "two finite numbers"),
+    ({"parameters": {SPEED: {"loguniform": [0, 10]}}}, "loguniform", "0 < low"),
+    ({"parameters": {SPEED: {"integers": [1.5, 3]}}}, "integers", "two finite integers"),
+    ({"parameters": {SPEED: {"normal": [100, -1]}}}, "normal", "standard deviation >= 0"),
+    ({"parameters": {SPEED: {"normal": [100, 1], "min": 200, "max": 300}}}, "normal", "probability"),
+    ({"parameters": {SPEED: {"normal": [100, 1], "min": 200, "max": 100}}}, "min", "<= max"),
+    ({"parameters": {SPEED: {"choice": []}}}, "choice", "a non-empty list"),
+    ({"parameters": {SPEED: {"choice": [1, 2], "weights": [1]}}}, "weights", "one per choice"),
+    ({"parameters": {SPEED: {"choice": [1, 2], "weights": [-1, 2]}}}, "weights", ">= 0"),
+    ({"parameters": {SPEED: {"uniform": [1, 2], "choice": [1]}}}, SPEED, "exactly one of"),
+    ({"parameters": {SPEED: {"unifrom": [1, 2]}}}, "unifrom", "Did you mean 'uniform'"),
+    ({"parameters": {SPEED: {"grid": [100, 120]}}}, "grid", 'sampling = "grid"'),
+    ({"parameters": {SPEED: float("inf")}}, SPEED, "a finite value"),
+    ({"sampling": "grid", "parameters": {SPEED: {"grid": list(range(1000))},
+                                          "bridge.length_m": {"grid": list(range(1000))}}}, "recipe.parameters", "200000"),
+    ({"damage": [{"probability": 2, "location_m": 5, "severity": 0.2}]}, "recipe.damage[0].probability", "[0, 1]"),
+    ({"damage": [{"probability": "yes"}]}, "recipe.damage[0].probability", "[0, 1]"),
+    ({"damage": {"probability": 1}}, "recipe.damage", "a list of tables"),
+    ({"hanging_sleepers": [{"probability": -0.1}]}, "recipe.hanging_sleepers[0].probability", "[0, 1]"),
+    ({"splits": {}}, "recipe.splits", "non-empty"),
+    ({"splits": {"train": 1.5, "test": -0.5}}, "recipe.splits.train", "[0, 1]"),
+    ({"splits": {"train": 0.5, "test": 0.4}}, "recipe.splits", "sum to 1"),
+    ({"splits": {"train": "most"}}, "recipe.splits.train", "[0, 1]"),
+    ({"splits": {"hold_out": "train.sped_km_h", "test": [1, 2]}}, "recipe.splits.hold_out", "Did you mean"),
+    ({"splits": {"hold_out": SPEED, "test": [170, 150]}}, "recipe.splits.test", "low <= high"),
+    ({"splits": {"hold_out": SPEED}}, "recipe.splits", "at least one split"),
+    ({"base": 5}, "recipe.base", "a scenario table"),
+    ({"name": 7}, "recipe.name", "a file name"),
+]
+
+
+@pytest.mark.parametrize("changes, key, allowed", BAD_RECIPES, ids=[str(i) for i in range(len(BAD_RECIPES))])
+def test_a_bad_recipe_value_is_a_clear_error_before_any_work(changes, key, allowed):
+    import re
+
+    from ttbsense.campaign import recipe_from_dict
+
+    data = {"base": BASE, "crossings": 4, "parameters": {SPEED: {"uniform": [90, 150]}}, **changes}
+    with pytest.raises(ScenarioError) as err:
+        recipe_from_dict(data)
+    msg = str(err.value)
+    assert key in msg and allowed in msg, msg
+    assert re.search(r"got .+; allowed: |unknown", msg), msg
+
+
+def write(path: Path, text: str | bytes) -> Path:
+    (path.write_bytes if isinstance(text, bytes) else path.write_text)(text)
+    return path
+
+
+@pytest.mark.parametrize("text, phrase", [
+    ("name = 'x'\n[train\n", "invalid TOML"),
+    (b"name = '\xff\xfe'\n", "not UTF-8"),
+    ("a = " + "[" * 5000 + "]" * 5000, "nested too deeply"),
+    ("a = " + "[" * 40 + "]" * 40, "nested 33 levels deep"),
+])
+@pytest.mark.parametrize("command", ["run", "generate", "plot"])
+def test_a_broken_file_is_one_line_on_stderr(tmp_path, capsys, text, phrase, command):
+    f = write(tmp_path / "bad.toml", text)
+    argv = [command, str(f), "--out", str(tmp_path / "o")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert phrase in err and "bad.toml" in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_solver_divergence_is_a_user_error_in_the_cli(tmp_path, capsys, monkeypatch):
+    import ttbsense.simulation as simulation
+    from ttbsense.errors import SolverDivergenceError
+
+    def diverges(*a, **k):
+        raise SolverDivergenceError("solver: the response diverged at t = 0.1 s; use solver.newmark = 'damped'")
+
+    monkeypatch.setattr(simulation, "simulate", diverges)
+    assert main(["run", str(ROOT / "scenarios" / "ttb2d_example.toml"), "--out", ""]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("ttbsense: error: solver: the response diverged") and "Traceback" not in err
+
+
+@pytest.mark.parametrize("raised, phrase, code", [
+    (KeyboardInterrupt(), "interrupted — rerun the same command to resume", 130),
+    (OSError(30, "Read-only file system", "/ro/data"), "Read-only file system", 1),
+    (OSError(28, "No space left on device"), "No space left on device", 1),
+    (MemoryError(), "out of memory", 1),
+])
+def test_interrupts_and_io_errors_are_one_line(tmp_path, capsys, monkeypatch, raised, phrase, code):
+    def fails(*a, **k):
+        raise raised
+
+    monkeypatch.setattr(campaign, "generate", fails)
+    assert main(["generate", str(SMOKE), "--out", str(tmp_path / "o"), "--workers", "1"]) == code
+    err = capsys.readouterr().err
+    assert phrase in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_killed_worker_is_one_line(tmp_path, capsys, monkeypatch):
+    from concurrent.futures.process import BrokenProcessPool
+
+    def dies(*a, **k):
+        raise BrokenProcessPool("A process in the process pool was terminated abruptly")
+
+    monkeypatch.setattr(campaign, "generate", dies)
+    assert main(["generate", str(SMOKE), "--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err
+    assert "a worker process died" in err and "rerun the same command to resume" in err
+
+
+def test_a_read_only_folder_is_one_line(tmp_path, capsys):
+    if os.geteuid() == 0:
+        pytest.skip("root writes into read-only folders")
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    try:
+        assert main(["generate", str(SMOKE), "--out", str(ro / "d"), "--workers", "1", "--no-progress"]) == 1
+    finally:
+        ro.chmod(0o755)
+    assert "Permission denied" in capsys.readouterr().err

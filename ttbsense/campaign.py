@@ -32,7 +32,6 @@ import json
 import logging
 import math
 import time
-import tomllib
 from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,6 +40,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from .recipe_checks import check_recipe
+from .tomlfile import read_toml
 from .ownership import claim, fingerprint, locked, write_marker
 from .storage import Store
 from .errors import ScenarioError, check_keys, require, unknown_name
@@ -135,24 +136,23 @@ class Recipe:
 
 def load_recipe(path: str | Path) -> Recipe:
     path = Path(path)
-    if not path.is_file():
-        raise ScenarioError(f"recipe file: {str(path)!r} does not exist")
-    data = tomllib.loads(path.read_text())
-    return recipe_from_dict(data, path.parent)
+    return recipe_from_dict(read_toml(path, "recipe file"), path.parent)
 
 
 def recipe_from_dict(data: dict, base_dir: Path | None = None) -> Recipe:
     check_keys("recipe", data, RECIPE_KEYS)
     base = data.get("base", {})
+    require(isinstance(base, (str, dict)), "recipe.base", base, "a scenario table or a scenario file name")
     if isinstance(base, str):
         base_path = (base_dir / base) if base_dir else Path(base)
         if not base_path.is_file():
             raise ScenarioError(f"recipe.base: {base!r} does not exist")
         base_dir_scenario = base_path.parent
-        base = tomllib.loads(base_path.read_text())
+        base = read_toml(base_path, "recipe.base")
         irr = base.get("irregularity", {})
         if irr.get("file") and not Path(irr["file"]).is_absolute():
             irr["file"] = str((base_dir_scenario / irr["file"]).resolve())
+    check_recipe(data, base)
     base = copy.deepcopy(base)
     if "sensors" in data:
         base["sensors"] = data["sensors"]

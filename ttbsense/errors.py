@@ -3,7 +3,12 @@
 from __future__ import annotations
 
 import difflib
+import re
 from collections.abc import Iterable
+
+#: A name that becomes (part of) a file name: no folder separators, no drive or URI colon, no
+#: control characters, not hidden or relative (leading '.'), at most 128 characters.
+FILE_NAME = re.compile(r"[^./\\:\x00-\x1f\x7f][^/\\:\x00-\x1f\x7f]{0,127}")
 
 
 class ScenarioError(ValueError):
@@ -51,3 +56,12 @@ def require(condition: bool, field: str, value: object, allowed: str) -> None:
     """Raise a ScenarioError naming ``field`` and ``value`` unless ``condition`` holds."""
     if not condition:
         raise ScenarioError(f"{field}: got {value!r}; allowed: {allowed}.")
+
+
+def file_name(field: str, value: object) -> str:
+    """``value`` if it is safe as a file name inside the output folder (`FILE_NAME`), else a
+    ScenarioError: names of scenarios, splits and recordings become paths."""
+    require(isinstance(value, str) and FILE_NAME.fullmatch(value) is not None and value.strip() == value,
+            field, value, "a file name: 1-128 characters, no '/', '\\', ':' or control characters, "
+            "not starting with '.' or a space (it names the output files)")
+    return value

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,7 +19,8 @@ from .catalog import (
 from .damage import SupportChange, damage_from_dict
 from .defects import defect_from_dict
 from .environment import Environment, with_payload
-from .errors import ScenarioError, check_keys, require, unknown_name
+from .errors import ScenarioError, check_keys, file_name, require, unknown_name
+from .tomlfile import read_toml
 from .track_defects import hanging_from_dict
 from .solver.coupled import SolverSettings
 from .solver.newmark import SCHEMES
@@ -99,6 +99,7 @@ class Scenario:
     source: dict | None = dataclasses.field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
+        file_name("name", self.name)
         require(len(self.vehicles) > 0, "train.vehicles", self.vehicles, "at least one vehicle")
         require(isinstance(self.speed_m_s, (int, float)) and 0 < self.speed_m_s < math.inf,
                 "train.speed_m_s", self.speed_m_s, "> 0 (m/s)")
@@ -158,12 +159,7 @@ class Scenario:
 def load_scenario(path: str | Path) -> Scenario:
     """Read a scenario TOML file (relative file paths resolve against its folder)."""
     path = Path(path)
-    if not path.is_file():
-        raise ScenarioError(f"scenario file: {str(path)!r} does not exist")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as err:
-        raise ScenarioError(f"scenario file {str(path)!r}: invalid TOML ({err})") from None
+    data = read_toml(path, "scenario file")
     data.setdefault("name", path.stem)
     return _from_dict(data, path.parent)
 

@@ -30,6 +30,7 @@ import pyarrow.compute
 import pyarrow.parquet as pq
 
 from .. import __version__
+from ..errors import file_name
 from ..ownership import claim, locked, write_marker
 from ..storage import Store
 
@@ -248,6 +249,8 @@ def write_dataset(root, crossings: list[Crossing], *, name: str = "ttbsense data
 
     ``root`` must be new, empty or a ttbsense dataset (`ttbsense.ownership`): an earlier
     dataset's own files are removed first, any other file stays."""
+    for c in crossings:
+        file_name(f"crossing {c.crossing_id}: split", c.split)       # it names the shard files
     store = Store(root)
     with locked(store):
         claim(store, None, restart=True)
