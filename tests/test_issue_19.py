@@ -111,3 +111,89 @@ def test_ttb2d_compat_free_vibration_decays_at_ttb2d_damping_ratio():
         else:
             expected = 0.01
         assert abs(fitted_xi / expected - 1) < 1e-3, (compat, fitted_xi, expected)
+
+
+def _layered_track_receptance(track, rail_rayleigh, omega):
+    """Point receptance [m/N] of an infinite Euler–Bernoulli rail on a continuous layered support.
+
+    Per rail seat: pad k_P* = k_P + iωc_P on the sleeper m_S, which rests on the ballast
+    k_B* over the ballast mass m_B on the sub-ballast k_F* to the ground:
+    K_seat = k_P*·K_S/(k_P* + K_S), K_S = −ω²m_S + k_B*·K_M/(k_B* + K_M), K_M = −ω²m_B + k_F*.
+    Smeared: k(ω) = K_seat/s per metre. The rail (EI, μ, Rayleigh C = α_rM + β_rK):
+    EI*·w'''' + (k − ω²μ + iωα_rμ)·w = F·δ(x) with EI* = EI(1 + iωβ_r), so by Fourier
+    w(0)/F = (1/2π)∫dξ/(EI*ξ⁴ + k') = 1/(2√2·EI*·a³), a = (k'/EI*)^(1/4) (principal root:
+    Im k' > 0 keeps the poles off the real axis)."""
+    t, w = track, omega
+    kp = t.pad_stiffness_N_m + 1j * w * t.pad_damping_Ns_m
+    kb = t.ballast_stiffness_N_m + 1j * w * t.ballast_damping_Ns_m
+    kf = t.subballast_stiffness_N_m + 1j * w * t.subballast_damping_Ns_m
+    K_M = -w**2 * t.ballast_mass_kg + kf
+    K_S = -w**2 * t.sleeper_mass_kg + kb * K_M / (kb + K_M)
+    K_seat = kp * K_S / (kp + K_S)
+    alpha_r, beta_r = rail_rayleigh
+    EI = t.rail_EI_Nm2 * (1 + 1j * w * beta_r)
+    k = K_seat / t.sleeper_spacing_m - t.rail_mass_kg_m * w**2 + 1j * w * alpha_r * t.rail_mass_kg_m
+    return 1 / (2 * np.sqrt(2) * EI * ((k / EI) ** 0.25) ** 3)
+
+
+def _fe_bay_receptance(preset, omega):
+    """FE point receptance of the plain track 86 m from its end and from the bridge, averaged
+    over a sleeper bay (trapezoid at 0, s/4, s/2, 3s/4 from a sleeper; the last mirrors s/4)."""
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    from ttbsense.catalog.tracks import TRACKS
+
+    model = build(Scenario.from_dict({
+        "train": {"preset": "Manchester_x1", "speed_km_h": 120}, "track": {"preset": preset},
+        "bridge": {"length_m": 12}, "geometry": {"approach_length_m": 150, "after_length_m": 3}}))
+    infra = model.infrastructure
+    s = TRACKS[preset].sleeper_spacing_m
+    x0 = round(0.5 * infra.layout.bridge_start_m / s) * s
+    d, N = infra.running.probe(np.array([[x0, x0 + s / 4, x0 + s / 2]]), 0)
+    d, N = d[0], N[0]
+    b = np.zeros((infra.n_dofs, 3), complex)
+    for j in range(3):
+        b[d[j], j] = N[j]
+    fix = sp.diags(infra.fixed.astype(float))
+    out = []
+    for w in omega:
+        x = spla.splu((infra.stiffness - w**2 * infra.mass + 1j * w * infra.damping + fix).tocsc()).solve(b)
+        a = [N[j] @ x[d[j], j] for j in range(3)]
+        out.append((a[0] + 2 * a[1] + a[2]) / 4)
+    return np.array(out), infra
+
+
+@pytest.mark.parametrize("preset", ["Zhai2004_two_rail", "Zhai2004"])
+def test_track_point_receptance_matches_the_infinite_beam_on_the_layered_support(preset):
+    """10–400 Hz: the FE track's receptance averaged over a sleeper bay against the closed form
+    of the rail on the smeared layered support (per-seat dynamic stiffness / sleeper spacing),
+    complex, within 1 % (measured 0.32 % for the two-rail preset; at a sleeper alone |α| is
+    1.2 % off at 400 Hz, where the discrete support begins to show). The two-rail preset's
+    static point stiffness is 2^(3/4) = 1.68 × TTB-2D's (1.63e8 against 9.67e7 N/m)."""
+    from ttbsense.catalog.tracks import TRACKS
+
+    omega = 2 * np.pi * np.geomspace(10.0, 400.0, 30)
+    fe, infra = _fe_bay_receptance(preset, omega)
+    closed = _layered_track_receptance(TRACKS[preset], infra.rail_rayleigh, omega)
+    err = np.abs(fe / closed - 1)
+    assert err.max() < 0.01, (preset, err.max())
+    static = 1 / abs(_layered_track_receptance(TRACKS[preset], infra.rail_rayleigh, np.array([1e-3]))[0])
+    if preset == "Zhai2004_two_rail":
+        assert static == pytest.approx(1.63e8, rel=5e-3)
+        compat = 1 / abs(_layered_track_receptance(TRACKS["Zhai2004"], infra.rail_rayleigh, np.array([1e-3]))[0])
+        assert static / compat == pytest.approx(2 ** 0.75, rel=1e-3)
+        assert compat == pytest.approx(9.67e7, rel=5e-3)
+
+
+def test_two_rail_preset_doubles_every_per_rail_seat_value():
+    from ttbsense.catalog.tracks import TRACKS
+
+    ttb, two = TRACKS["Zhai2004"], TRACKS["Zhai2004_two_rail"]
+    for f in ("pad_stiffness_N_m", "pad_damping_Ns_m", "ballast_mass_kg", "ballast_stiffness_N_m",
+              "ballast_damping_Ns_m", "subballast_stiffness_N_m", "subballast_damping_Ns_m",
+              "bridge_ballast_mass_kg", "bridge_ballast_stiffness_N_m", "bridge_ballast_damping_Ns_m"):
+        assert getattr(two, f) == pytest.approx(2 * getattr(ttb, f), rel=1e-12), f
+    for f in ("rail_second_moment_m4", "rail_mass_kg_m", "sleeper_mass_kg", "sleeper_spacing_m"):
+        assert getattr(two, f) == getattr(ttb, f), f
+    assert "two-rail" in two.source and "TTB-2D-compatible" in ttb.source

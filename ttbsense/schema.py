@@ -192,7 +192,10 @@ _DOC: dict[str, dict] = {
                                              allowed="> 0"),
     "train.overrides.source": _d("Free text: where the values come from.", "ttbsense", "my notes"),
     # ------------------------------------------------------------------------------------ track
-    "track.preset": _d('Track preset (`ttbsense catalog tracks`), or "none" for wheels running '
+    "track.preset": _d('Track preset (`ttbsense catalog tracks`): "Zhai2004" (TTB-2D-compatible: '
+                       "the pad, ballast and sub-ballast of one rail seat under the two-rail beam), "
+                       '"Zhai2004_two_rail" (every per-rail-seat value doubled: two-rail-consistent, '
+                       '1.68× stiffer), "Zhai2004_no_ballast_on_bridge", or "none" for wheels running '
                        "directly on the bridge beam (no rail, sleepers or ballast: track-less "
                        "vehicle–bridge interaction).", "Zhai2004; TTB-2D: TrackProp_* files",
                        "Zhai2004_no_ballast_on_bridge", type="string", default_value="Zhai2004"),

@@ -82,12 +82,30 @@ _ZHAI = TrackSpec(
     ballast_damping_Ns_m=5.88e4, subballast_stiffness_N_m=7.75e7, subballast_damping_Ns_m=3.115e4,
     ballast_on_bridge=True, bridge_ballast_mass_kg=531.4, bridge_ballast_stiffness_N_m=1.3775e8,
     bridge_ballast_damping_Ns_m=5.88e4, bridge_pad_stiffness_N_m=0.0, bridge_pad_damping_Ns_m=0.0,
-    source="Zhai, Wang & Lin (2004), JSV 270:673-683; values as coded in TTB-2D TrackProp files",
+    source="Zhai, Wang & Lin (2004), JSV 270:673-683; values as coded in TTB-2D TrackProp files "
+           "(TTB-2D-compatible: rail I, rail mass and sleeper mass doubled for the two rails, the "
+           "per-rail-seat pad, ballast and sub-ballast stiffness, damping and ballast mass not)",
 )
 
-#: Track presets; "Zhai2004" (ballast on the bridge) is the default.
+#: Zhai, Wang & Lin (2004) for the two rails throughout: every per-rail-seat value of the paper
+#: (pad, ballast and sub-ballast stiffness and damping, ballast mass; also on the bridge) doubled,
+#: as TTB-2D already doubles the rail I, the rail mass and the sleeper mass.
+_ZHAI_TWO_RAIL = _ZHAI.with_(
+    pad_stiffness_N_m=2 * 6.5e7, pad_damping_Ns_m=2 * 7.5e4, ballast_mass_kg=2 * 531.4,
+    ballast_stiffness_N_m=2 * 1.3775e8, ballast_damping_Ns_m=2 * 5.88e4,
+    subballast_stiffness_N_m=2 * 7.75e7, subballast_damping_Ns_m=2 * 3.115e4,
+    bridge_ballast_mass_kg=2 * 531.4, bridge_ballast_stiffness_N_m=2 * 1.3775e8,
+    bridge_ballast_damping_Ns_m=2 * 5.88e4,
+    source="Zhai, Wang & Lin (2004), JSV 270:673-683, for both rails: every per-rail-seat value "
+           "(pad, ballast, sub-ballast stiffness and damping, ballast mass) doubled as well as the "
+           "rail I, rail mass and sleeper mass (two-rail-consistent; 1.68x TTB-2D's point stiffness)",
+)
+
+#: Track presets; "Zhai2004" (TTB-2D-compatible, ballast on the bridge) is the default;
+#: "Zhai2004_two_rail" is the two-rail-consistent one.
 TRACKS: dict[str, TrackSpec] = {
     "Zhai2004": _ZHAI,
+    "Zhai2004_two_rail": _ZHAI_TWO_RAIL,
     "Zhai2004_no_ballast_on_bridge": _ZHAI.with_(
         ballast_on_bridge=False, bridge_ballast_mass_kg=0.0, bridge_ballast_stiffness_N_m=0.0,
         bridge_ballast_damping_Ns_m=0.0, bridge_pad_stiffness_N_m=1.2e8, bridge_pad_damping_Ns_m=6.0e5,
