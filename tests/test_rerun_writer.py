@@ -92,10 +92,52 @@ def test_sensor_channels_equal_the_observations(result, recording):
         assert path == f"/sensors/{obs.spec.family}/{obs.spec.id}"
         t_ns, values = column(data[path], "Scalars:scalars")
         np.testing.assert_array_equal(t_ns, np.round(obs.t_s * 1e9).astype(np.int64))
-        values = np.array(values)                                        # (n, 2) float64
-        np.testing.assert_array_equal(values[:, 0], obs.noisy)           # NaN dropouts as NaN
-        np.testing.assert_array_equal(values[:, 1], obs.clean)
-        assert static_value(data[path], "SeriesLines:names") == [obs.spec.id] * 2
+        si = static_value(data[path], "si_per_display_unit")[0]          # display unit → SI
+        values = np.array(values) * si                                   # (n, 2) float64
+        np.testing.assert_allclose(values[:, 0], obs.noisy, rtol=1e-12)  # NaN dropouts as NaN
+        np.testing.assert_allclose(values[:, 1], obs.clean, rtol=1e-12)
+        assert static_value(data[path], "SeriesLines:names") == [f"{obs.spec.id} noisy",
+                                                                 f"{obs.spec.id} clean"]
+
+
+def test_views_show_readable_units(result, recording):
+    """Each view in the largest unit where its largest value reads ≥ 0.1 (mm, mm/s², µε, mrad,
+    kN): between 0.1 and 100 unless no larger or smaller unit exists."""
+    data = chunks(recording)
+    views: dict[str, list] = {}
+    for o in result.observations:
+        path = rrd.sensor_entity(o.spec)
+        unit = static_value(data[path], "display_unit")[0]
+        shown = np.array(column(data[path], "Scalars:scalars")[1])
+        views.setdefault(rrd._view_key(o.spec), []).append((o.spec.unit, unit, np.nanmax(np.abs(shown))))
+    for key, members in views.items():
+        [(si, unit)] = {(a, b) for a, b, _ in members}                # one unit per view
+        choices = [name for name, _ in rrd.DISPLAY_UNITS[si]]
+        peak = max(p for _, _, p in members)
+        assert peak >= 0.1 or unit == choices[-1], key
+        assert peak < 100 or unit == choices[0], key
+    assert views["strain"][0][1] == "µε" and views["accel_wheel"][0][1] == "m/s²"
+    assert views["accel_bridge"][0][1] == "mm/s²" and views["position"][0][1] == "m"
+    assert static_value(data["/vehicles/0/contact_force"], "display_unit") == ["kN"]
+    assert rrd.display_unit("m", 6.4e-4) == ("mm", 1e-3) and rrd.display_unit("m", 0.052) == ("mm", 1e-3)
+    assert rrd.display_unit("m/s^2", 0.02) == ("mm/s²", 1e-3) and rrd.display_unit("m", 6e-5) == ("µm", 1e-6)
+    assert rrd.display_unit("N·m", 3.7e6) == ("kN·m", 1e3)
+    assert rrd.display_unit("furlong", 3.0) == ("furlong", 1.0)
+
+
+def test_section_channels_equal_the_model(result, recording):
+    """The model's displacement, acceleration and moment at the output sections (midspan when
+    none are given) are in the recording, in their views' units."""
+    data = chunks(recording)
+    [mid] = result.output_sections()
+    assert result.sections == () and mid.x_m == pytest.approx(6.0, abs=0.31)
+    for path, field in (("/sections/displacement", "disp_m"), ("/sections/acceleration", "accel_m_s2"),
+                        ("/sections/bending_moment", "bending_moment_Nm")):
+        t_ns, values = column(data[path], "Scalars:scalars")
+        np.testing.assert_array_equal(t_ns, np.round(result.t_s * 1e9).astype(np.int64))
+        si = static_value(data[path], "si_per_display_unit")[0]
+        np.testing.assert_allclose(np.array(values)[:, 0] * si, getattr(mid, field), rtol=1e-12)
+        assert static_value(data[path], "SeriesLines:names") == [f"model x = {mid.x_m:g} m"]
 
 
 def test_contact_forces_equal_the_model(result, recording):
@@ -103,7 +145,8 @@ def test_contact_forces_equal_the_model(result, recording):
     for k, veh in enumerate(result.vehicles):
         t_ns, values = column(data[f"/vehicles/{k}/contact_force"], "Scalars:scalars")
         np.testing.assert_array_equal(t_ns, np.round(result.t_s * 1e9).astype(np.int64))
-        np.testing.assert_array_equal(np.array(values), veh.contact_force_N)
+        assert static_value(data[f"/vehicles/{k}/contact_force"], "display_unit") == ["kN"]
+        np.testing.assert_allclose(np.array(values) * 1e3, veh.contact_force_N, rtol=1e-12)
 
 
 def test_properties_blueprint_and_store(result, recording):
@@ -230,3 +273,51 @@ def test_arguments_are_checked(result, tmp_path):
     with pytest.raises(ValueError, match="exaggeration"):
         rrd.write_recording(result, tmp_path / "x.rrd", exaggeration=float("nan"))
     assert list(tmp_path.iterdir()) == []
+
+
+def test_labels_do_not_overlap_on_a_short_bridge(result, recording):
+    """Support, damage and sensor labels of the 12 m bridge, as placed in the file: labels of
+    one row are apart by their estimated width on screen, rows a line of text apart."""
+    data = chunks(recording)
+    labels = []
+    for path in ("/model/supports", "/model/damage/0_crack", "/model/damage/1_stiffness_loss",
+                 "/model/sensors/labels", "/model/hanging_sleepers/labels"):
+        pos = static_value(data[path], "Points2D:positions")
+        labels += list(zip(pos, static_value(data[path], "Points2D:labels")))
+    assert len(labels) >= 2 + 2 + 5 + 1
+    frames = rrd._Frames(result, 25.0, rrd.default_exaggeration(result))
+    lay = rrd._Layout(result, frames)
+    m_per_px = max((lay.x_range[1] - lay.x_range[0]) / rrd.MODEL_VIEW_PX[0],
+                   (lay.y_range[1] - lay.y_range[0]) / rrd.MODEL_VIEW_PX[1])
+    line = rrd.LABEL_PX[1] * m_per_px
+    assert all(lay.y_range[0] < y < lay.y_range[1] - 0.5 * line for (_, y), _ in labels)
+    for i, ((xa, ya), a) in enumerate(labels):
+        for (xb, yb), b in labels[i + 1:]:
+            if abs(ya - yb) < 1e-5:
+                gap = abs(xa - xb) - 0.5 * (len(a) + len(b)) * rrd.LABEL_PX[0] * m_per_px
+                assert gap >= -1e-5, (a, b)            # float32 positions
+            else:
+                assert abs(ya - yb) >= line - 1e-5, (a, b)
+    assert len({round(y, 6) for (_, y), _ in labels}) >= 2      # it did need a second row
+    assert rrd.label_rows([(0.0, "abcd"), (1.0, "ab"), (6.0, "abcd"), (0.5, "a"), (-3.6, "a")],
+                          1.0) == [0, 1, 0, 2, 0]
+
+
+def test_sensor_markers_follow_the_deformed_girder(result, recording):
+    data = chunks(recording)
+    t_ns, pos = column(data["/model/sensors"], "Points2D:positions")
+    exag = rrd.default_exaggeration(result)
+    x0 = result.infrastructure.layout.bridge_start_m
+    xb = x0 + result.bridge.x_m
+    depth = rrd._section_depth(result)
+    pos = np.array(pos)                                        # (frames, markers, 2)
+    on_bridge = (pos[0, :, 0] >= xb[0]) & (pos[0, :, 0] <= xb[-1])
+    assert on_bridge.sum() >= 4
+    moved = 0
+    for f in range(len(t_ns)):
+        i = int(round(t_ns[f] / 1e9 / result.dt_s))
+        w = np.interp(pos[f, on_bridge, 0], xb, result.bridge.disp_m[:, i])
+        np.testing.assert_allclose(pos[f, on_bridge, 1], rrd.DECK_BELOW_RAIL_M + 0.65 * depth - exag * w,
+                                   atol=1e-5)
+        moved = max(moved, float(np.abs(exag * w).max()))
+    assert moved > 0.1                                         # drawn deflection visible (m)

@@ -29,14 +29,17 @@ def _run(args) -> int:
         log.info("summary written to %s", args.summary_json)
     written = []
     if args.out and not args.no_parquet:
+        from .sensors.sections import with_section_channels
         from .writers.parquet import Crossing, write_dataset
 
-        written.append(write_dataset(Path(args.out) / f"{scenario.name}_dataset", [Crossing(0, "train", result)],
+        written.append(write_dataset(Path(args.out) / f"{scenario.name}_dataset",
+                                     [Crossing(0, "train", with_section_channels(result))],
                                      name=scenario.name, fields=args.fields))
     if args.out and not args.no_rrd:
         from .writers.rerun import write_recording
 
-        written.append(write_recording(result, Path(args.out) / f"{scenario.name}.rrd"))
+        written.append(write_recording(result, Path(args.out) / f"{scenario.name}.rrd",
+                                       recording_id=str(scenario.name)))
     b = summary["bridge"]
     lines = [
         f"{scenario.name}: {summary['n_steps']} steps of {summary['dt_s'] * 1e3:.4g} ms, "

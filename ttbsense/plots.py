@@ -754,29 +754,11 @@ def bridge_static_contours(result) -> Figure:
 # ----------------------------------------------------------------------------- sections
 
 
-def _sections(result) -> list:
-    """The recorded sections, or the node nearest midspan of each span when none were asked."""
-    if result.sections:
-        return list(result.sections)
-    from .result import SectionResponse
-
-    b = result.bridge
-    xs = sorted(s.x_m for s in result.infrastructure.supports)
-    mids = [0.5 * (a + c) for a, c in zip(xs[:-1], xs[1:])] or [0.5 * float(b.x_m[-1])]
-    out = []
-    for m in mids:
-        i = int(np.argmin(np.abs(b.x_m - m)))
-        out.append(SectionResponse(float(b.x_m[i]), b.disp_m[i], b.static_disp_m[i], b.vel_m_s[i],
-                                   b.accel_m_s2[i], b.bending_moment_Nm[i],
-                                   b.static_bending_moment_Nm[i], b.shear_N[i], b.static_shear_N[i]))
-    return out
-
-
 @_styled
 def section_histories(result) -> Figure:
     """Displacement, bending moment, shear and acceleration against time at the bridge sections
     (dynamic solid, static dashed)."""
-    secs = _sections(result)
+    secs = result.output_sections()
     rows = (("Displacement", "mm", "disp_m", "static_disp_m", 1e3),
             ("Bending moment\n(sagging +)", "kN·m", "bending_moment_Nm", "static_bending_moment_Nm", 1e-3),
             ("Shear force", "kN", "shear_N", "static_shear_N", 1e-3),

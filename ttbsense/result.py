@@ -134,6 +134,26 @@ class Result:
                                    "x_m": float(veh.wheel_x_m[a, w])})
         return events
 
+    def output_sections(self) -> tuple[SectionResponse, ...]:
+        """The ``[output] sections_m`` histories, or, when none were asked, the bridge node
+        nearest each span's midpoint (midpoints between consecutive supports)."""
+        if self.sections:
+            return self.sections
+        b = self.bridge
+        xs = sorted(s.x_m for s in self.infrastructure.supports)
+        mids = [0.5 * (a + c) for a, c in zip(xs[:-1], xs[1:])] or [0.5 * float(b.x_m[-1])]
+
+        def row(field, i):
+            return None if field is None else field[i]
+
+        out = []
+        for i in dict.fromkeys(int(np.argmin(np.abs(b.x_m - m))) for m in mids):
+            out.append(SectionResponse(float(b.x_m[i]), b.disp_m[i], row(b.static_disp_m, i), b.vel_m_s[i],
+                                       b.accel_m_s2[i], b.bending_moment_Nm[i],
+                                       row(b.static_bending_moment_Nm, i), b.shear_N[i],
+                                       row(b.static_shear_N, i)))
+        return tuple(out)
+
     def labels(self) -> dict:
         """The crossing's flat label record (ttbsense.labels), with the seed actually drawn."""
         from .labels import labels

@@ -2,7 +2,8 @@
 
 Each uses the FE field where the sensor sits (shape-function rows N(x), as the loads do):
 bridge acceleration/displacement N·a, N·u; rotation N'·u; strain ε = −y·M/EI (M from the
-bending-moment result, y from the neutral axis, + up); body a = ÿ_c + x·θ̈_c; bogie likewise;
+bending-moment result, y from the neutral axis, + up); bending moment M (sagging +)
+linearly between nodes, as `Result.sections`; body a = ÿ_c + x·θ̈_c; bogie likewise;
 axle box z̈ of the wheel along the moving contact point (with the convective terms and r̈).
 """
 
@@ -100,6 +101,8 @@ def clean_signal(spec: SensorSpec, result) -> np.ndarray:
             return hermite_at(beam, x, b.disp_m, b.rotation_rad)
         if kind == "inclinometer":
             return hermite_at(beam, x, b.disp_m, b.rotation_rad, derivative=1)
+        if kind == "bending_moment":
+            return linear_at(b.x_m, spec.x_m, b.bending_moment_Nm)
         if kind == "strain_gauge":
             y = spec.y_m if spec.y_m is not None else -0.5 * result.scenario.bridge.section_depth_m
             M = linear_at(b.x_m, spec.x_m, b.bending_moment_Nm)

@@ -21,6 +21,7 @@ KINDS = {
     "bridge_displacement": ("m", "displacement", "bridge"),
     "inclinometer": ("rad", "rotation", "bridge"),
     "strain_gauge": ("m/m", "strain", "bridge"),
+    "bending_moment": ("N·m", "moment", "bridge"),
     "rail_accelerometer": ("m/s^2", "accel", "rail"),
     "sleeper_accelerometer": ("m/s^2", "accel", "sleeper"),
 }

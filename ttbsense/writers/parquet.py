@@ -62,7 +62,23 @@ def entity_path(spec) -> str:
     return f"/sensors/{spec.family}/{spec.id}"
 
 
+def channel_specs(result) -> list:
+    """The specs of a crossing's channels, in order: its sensors (and any model channels,
+    `ttbsense.sensors.sections`)."""
+    return [o.spec for o in result.observations]
+
+
+SENSORS_SCHEMA = pa.schema([
+    ("sensor_id", pa.string()), ("kind", pa.string()), ("family", pa.string()), ("unit", pa.string()),
+    ("direction", pa.string()), ("rate_hz", pa.float64()), ("n_samples", pa.int64()),
+    ("preset", pa.string()), ("vehicle", pa.int64()), ("wheel", pa.int64()),
+    ("position_m", pa.float64()), ("x_m", pa.float64()), ("sleeper_from_bridge", pa.int64()),
+    ("y_m", pa.float64()), ("noise_density", pa.float64()), ("range", pa.float64()),
+    ("bits", pa.int64()), ("source", pa.string()), ("rerun_entity_path", pa.string())])
+
+
 def sensors_table(specs, n_samples: dict[str, int]) -> pa.Table:
+    """One row per channel, typed by `SENSORS_SCHEMA` (also when there is none)."""
     rows = []
     for s in specs:
         rows.append({
@@ -75,7 +91,7 @@ def sensors_table(specs, n_samples: dict[str, int]) -> pa.Table:
             "noise_density": s.noise_density, "range": s.range if math.isfinite(s.range) else None,
             "bits": s.bits, "source": s.source, "rerun_entity_path": entity_path(s),
         })
-    return pa.Table.from_pylist(rows)
+    return pa.Table.from_pylist(rows, schema=SENSORS_SCHEMA)
 
 
 def crossings_table(crossings: list[Crossing]) -> pa.Table:
@@ -89,7 +105,7 @@ def crossings_table(crossings: list[Crossing]) -> pa.Table:
             described[id(sc)] = (sc, {"scenario_hash": sc.digest(plain), "scenario_toml": sc.to_toml() or "",
                                       "scenario_json": json.dumps(_jsonable(plain)),
                                       "solver_json": json.dumps(dataclasses.asdict(sc.solver))})
-        obs_seed = r.observations[0].seed if r.observations else None
+        obs_seed = r.observations[0].seed if r.scenario.sensors else None
         rows.append({
             "crossing_id": c.crossing_id, "split": c.split,
             **r.labels(),
@@ -213,7 +229,7 @@ crossing(s); splits: {', '.join(f'{k} ({v})' for k, v in splits.items())}.
 
 def sample_counts(crossings: list[Crossing]) -> dict[str, int]:
     """Samples per sensor: the longest record among the crossings."""
-    specs = crossings[0].result.scenario.sensors
+    specs = channel_specs(crossings[0].result)
     return {s.id: max(len({o.id: o for o in c.result.observations}[s.id].noisy) for c in crossings)
             for s in specs}
 
@@ -221,7 +237,7 @@ def sample_counts(crossings: list[Crossing]) -> dict[str, int]:
 def write_shard(root, split: str, index: int, n_files: int, crossings: list[Crossing],
                 n_samples: dict[str, int], card: dict) -> pa.Table:
     """Write one signal shard atomically; returns the crossings (labels) table of its rows."""
-    specs = crossings[0].result.scenario.sensors
+    specs = channel_specs(crossings[0].result)
     ids = [s.id for s in specs]
     for c in crossings:
         got = [o.id for o in c.result.observations]
@@ -261,7 +277,7 @@ def write_dataset(root, crossings: list[Crossing], *, name: str = "ttbsense data
 
 def _write_dataset(store: Store, crossings: list[Crossing], name: str, description: str,
                    shard_size: int, fields: bool) -> None:
-    specs = crossings[0].result.scenario.sensors
+    specs = channel_specs(crossings[0].result)
     n_samples = sample_counts(crossings)
     splits: dict[str, list[Crossing]] = {}
     for c in crossings:

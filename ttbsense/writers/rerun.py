@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -54,6 +55,8 @@ DRAWN_DEFLECTION = 0.04       # automatic exaggeration: largest deflection drawn
 _PALETTE = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
             (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207)]
 
+_MODEL_PALETTE = [(20, 20, 20), (110, 50, 150), (0, 110, 110), (150, 80, 0), (90, 90, 90)]
+
 #: time-series views: key -> title; sensors are assigned by ``_view_key``
 _VIEWS = {
     "accel_bridge": "Bridge accel.",
@@ -63,11 +66,30 @@ _VIEWS = {
     "accel_vehicle": "Body/bogie accel.",
     "accel_wheel": "Axle-box accel.",
     "accel_track": "Rail/sleeper accel.",
+    "moment": "Bending moment",
     "force": "Contact force",
     "speed": "Speed",
     "position": "Position",
 }
 _UNIT_TEXT = {"m/s^2": "m/s²"}
+
+#: SI unit -> display units (name, SI value of one), largest first (`display_unit`)
+DISPLAY_UNITS = {
+    "m": (("m", 1.0), ("mm", 1e-3), ("µm", 1e-6)),
+    "m/s": (("m/s", 1.0), ("mm/s", 1e-3)),
+    "m/s^2": (("m/s²", 1.0), ("mm/s²", 1e-3)),
+    "m/m": (("µε", 1e-6),),
+    "rad": (("mrad", 1e-3), ("µrad", 1e-6)),
+    "N": (("kN", 1e3),),
+    "N·m": (("kN·m", 1e3),),
+}
+
+#: SectionResponse field -> (time-series view, SI unit, what) of the model channels
+SECTION_CHANNELS = {
+    "disp_m": ("displacement", "m", "displacement"),
+    "accel_m_s2": ("accel_bridge", "m/s^2", "acceleration"),
+    "bending_moment_Nm": ("moment", "N·m", "bending moment"),
+}
 
 
 def _rerun():
@@ -240,60 +262,216 @@ def _section_depth(result) -> float:
 # Logging
 
 
-def _view_paths(result) -> dict[str, list[str]]:
-    """Time-series view key -> entity paths shown in it (sensors, then the model's forces)."""
-    views: dict[str, list[str]] = {}
-    for obs in result.observations:
-        views.setdefault(_view_key(obs.spec), []).append(sensor_entity(obs.spec))
-    if result.vehicles:
-        views.setdefault("force", []).extend(
-            f"/vehicles/{k}/contact_force" for k in range(len(result.vehicles)))
-    return views
+@dataclass(frozen=True, eq=False)
+class _Series:
+    """One entity of time series: ``values`` (n, k) in ``unit`` (SI) at ``t_s``, one name,
+    colour and width per column, shown in the time-series view ``key``."""
+
+    key: str
+    path: str
+    unit: str
+    t_s: np.ndarray
+    values: np.ndarray
+    names: list
+    colors: list
+    widths: list
 
 
-def _log_sensors(rec, rr, result) -> None:
-    """Every sensor as one entity of two series, noisy and clean (both under the sensor's id, so
-    the legend has one entry per sensor); one colour per sensor within its view, clean darker."""
-    count: dict[str, int] = {}
+def _series(result) -> list[_Series]:
+    """Every plotted entity: sensors (noisy light and thin, clean dark), the model's response
+    at the output sections and the contact forces."""
+    out, count = [], {}
     for obs in result.observations:
         spec = obs.spec
         key = _view_key(spec)
         colour = _PALETTE[count.get(key, 0) % len(_PALETTE)]
         count[key] = count.get(key, 0) + 1
-        path = sensor_entity(spec)
-        rec.log(path, rr.SeriesLines(names=[spec.id, spec.id],
-                                     colors=[colour, tuple(int(0.55 * c) for c in colour)],
-                                     widths=[1.0, 2.0]), static=True)
-        values = np.stack([np.asarray(obs.noisy, np.float64), np.asarray(obs.clean, np.float64)], axis=1)
-        rec.send_columns(path, indexes=[rr.TimeColumn(TIMELINE, duration=_ns(obs.t_s))],
-                         columns=rr.Scalars.columns(scalars=values))
-
-
-def _log_contact_forces(rec, rr, result) -> None:
-    times = [rr.TimeColumn(TIMELINE, duration=_ns(result.t_s))]
+        out.append(_Series(key, sensor_entity(spec), spec.unit, obs.t_s,
+                           np.stack([np.asarray(obs.noisy, np.float64), np.asarray(obs.clean, np.float64)], 1),
+                           [f"{spec.id} noisy", f"{spec.id} clean"],
+                           [(*colour, 150), tuple(int(0.55 * c) for c in colour)], [1.0, 2.0]))
+    secs = result.output_sections()
+    dark = [_MODEL_PALETTE[i % len(_MODEL_PALETTE)] for i in range(len(secs))]
+    for field, (key, unit, what) in SECTION_CHANNELS.items():
+        out.append(_Series(key, f"/sections/{what.replace(' ', '_')}", unit, result.t_s,
+                           np.stack([np.asarray(getattr(s, field), np.float64) for s in secs], 1),
+                           [f"model x = {s.x_m:g} m" for s in secs], dark, [1.5] * len(secs)))
     for k, veh in enumerate(result.vehicles):
-        f = np.asarray(veh.contact_force_N, np.float64)
-        path = f"/vehicles/{k}/contact_force"
-        nw = f.shape[1]
+        nw = veh.contact_force_N.shape[1]
         if len(result.vehicles) == 1:          # one legend entry per wheel, else per vehicle
             names = [f"model: wheel {j + 1}" for j in range(nw)]
             colors = [_PALETTE[(j + 3) % len(_PALETTE)] for j in range(nw)]
         else:
             names = [f"model: vehicle {k}"] * nw
             colors = [_PALETTE[k % len(_PALETTE)]] * nw
-        rec.log(path, rr.SeriesLines(names=names, colors=[(*c, 160) for c in colors],
-                                     widths=[1.0] * nw), static=True)
-        rec.send_columns(path, indexes=times, columns=rr.Scalars.columns(scalars=f))
+        out.append(_Series("force", f"/vehicles/{k}/contact_force", "N", result.t_s,
+                           np.asarray(veh.contact_force_N, np.float64), names,
+                           [(*c, 160) for c in colors], [1.0] * nw))
+    return out
 
 
-def _bounds(result, frames: _Frames) -> tuple[list[float], list[float]]:
-    """x and y ranges of the model view: the bridge and a margin, vehicles to girder supports."""
+def display_unit(unit: str, peak: float) -> tuple[str, float]:
+    """(display unit, SI value of one display unit) for values in SI ``unit`` whose largest
+    magnitude is ``peak``: the largest of `DISPLAY_UNITS` in which the peak reads at least 0.1
+    (ticks 0.1 … 100)."""
+    choices = DISPLAY_UNITS.get(unit, ((_unit(unit), 1.0),))
+    for name, si in choices:
+        if abs(peak) >= 0.1 * si:
+            return name, si
+    return choices[-1]
+
+
+def _view_units(series: list[_Series]) -> dict[str, tuple[str, float]]:
+    """View key -> its display unit, from the largest finite value shown in it."""
+    peaks: dict[str, tuple[str, float]] = {}
+    for s in series:
+        v = np.abs(s.values[np.isfinite(s.values)])
+        unit, peak = peaks.get(s.key, (s.unit, 0.0))
+        peaks[s.key] = (unit, max(peak, float(v.max(initial=0.0))))
+    return {key: display_unit(unit, peak) for key, (unit, peak) in peaks.items()}
+
+
+def _log_series(rec, rr, series: list[_Series], units: dict[str, tuple[str, float]]) -> None:
+    """Each entity in its view's display unit (the unit and its SI value logged beside it),
+    sent in bulk."""
+    for s in series:
+        name, si = units[s.key]
+        rec.log(s.path, rr.SeriesLines(names=s.names, colors=s.colors, widths=s.widths),
+                rr.AnyValues(display_unit=name, si_per_display_unit=si), static=True)
+        rec.send_columns(s.path, indexes=[rr.TimeColumn(TIMELINE, duration=_ns(s.t_s))],
+                         columns=rr.Scalars.columns(scalars=s.values / si))
+
+
+def _support_labels(result) -> list[tuple[float, str, bool]]:
+    """(track x, label, damaged) of every support: its stiffness and any damage to it."""
+    x0 = result.infrastructure.layout.bridge_start_m
+    damaged: dict[int, list[str]] = {}
+    for d in result.scenario.damage:
+        if d.kind == "support":
+            damaged.setdefault(d.support, []).extend(
+                f"{name} {_fmt(float(v))}" for name, v in (
+                    ("k_v ×", d.vertical_factor), ("k_r ×", d.rotational_factor),
+                    ("k_v =", d.vertical_stiffness_N_m), ("k_r =", d.rotational_stiffness_Nm_rad))
+                if v is not None)
+    out = []
+    for i, s in enumerate(result.infrastructure.supports):
+        kv = "rigid" if math.isinf(s.vertical_stiffness_N_m) else _fmt(s.vertical_stiffness_N_m, "N/m")
+        kr = ("pinned" if s.rotational_stiffness_Nm_rad == 0 else "clamped"
+              if math.isinf(s.rotational_stiffness_Nm_rad) else _fmt(s.rotational_stiffness_Nm_rad, "N·m/rad"))
+        out.append((x0 + s.x_m, f"support {i}: {kv}, {kr}"
+                    + (f" (damaged: {', '.join(damaged[i])})" if i in damaged else ""), i in damaged))
+    return out
+
+
+def _damage_label(d) -> tuple[float, str]:
+    """(bridge-local x, label) of one damage (support damage is in its support's label)."""
+    if d.kind == "stiffness_loss":
+        return 0.5 * (d.x_start_m + d.x_end_m), (f"stiffness loss {100 * (1 - d.factor):.0f} % "
+                                                 f"({d.x_start_m:g}–{d.x_end_m:g} m)")
+    if d.kind == "crack":
+        return d.x_m, f"crack δ = {d.depth_ratio:.2f} at {d.x_m:g} m"
+    if d.kind == "added_mass":
+        return 0.5 * (d.x_start_m + d.x_end_m), f"added mass {d.mass_kg_m:g} kg/m"
+    return math.nan, ""
+
+
+def _hanging_labels(result) -> list[tuple[float, str]]:
+    """(track x, label) of each run of hanging sleepers with one gap."""
+    infra, layout = result.infrastructure, result.infrastructure.layout
+    hang = np.asarray(infra.hanging_sleepers if infra.hanging_sleepers is not None else [], int)
+    if not len(hang) or layout.sleeper_spacing_m is None:
+        return []
+    groups = _runs(hang - layout.n_approach_sleepers, np.asarray(infra.hanging_gap_m, float))
+    return [((0.5 * (a + b) + layout.n_approach_sleepers) * layout.sleeper_spacing_m,
+             (f"hanging sleeper {a:+d}" if a == b else f"hanging sleepers {a:+d}…{b:+d}")
+             + (f" (gap {1e3 * g:.2g} mm)" if math.isfinite(g) else " (no support)"))
+            for a, b, g in groups]
+
+
+def _fixed_sensors(result) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Track x, drawn height above the rail (girder centre on the bridge, rail, sleeper) and the
+    ids of the fixed sensors, one marker per place."""
     layout = result.infrastructure.layout
-    x0, L = layout.bridge_start_m, layout.bridge_length_m
-    bottom = _deck(result) + _section_depth(result)
-    drawn = float(np.abs(frames.h_bridge).max(initial=0.0))
-    pad = max(0.15 * L, 4.0)
-    return [x0 - pad, x0 + L + pad], [-(BODY_M[1] + 2.0), bottom + drawn + 2.5]
+    x0, spacing = layout.bridge_start_m, layout.sleeper_spacing_m
+    deck, depth = _deck(result), _section_depth(result)
+    at: dict[tuple[float, float], list[str]] = {}
+    for obs in result.observations:
+        spec = obs.spec
+        if spec.where == "bridge":
+            key = (round(x0 + spec.x_m, 3), -(deck + 0.65 * depth))
+        elif spec.where == "rail" and spec.x_m is not None:
+            key = (round(x0 + spec.x_m, 3), 0.0)
+        elif spec.where == "sleeper" and spec.sleeper_from_bridge is not None and spacing is not None:
+            key = (round((layout.n_approach_sleepers + spec.sleeper_from_bridge) * spacing, 3),
+                   -SLEEPER_BELOW_RAIL_M)
+        else:
+            continue
+        at.setdefault(key, []).append(spec.id)
+    keys = sorted(at)
+    return (np.array([k[0] for k in keys]), np.array([k[1] for k in keys]),
+            [", ".join(at[k]) for k in keys])
+
+
+#: label layout on screen: width of a character and height of a line of label text [px]; the
+#: model view's size in the default layout on a 1600 × 1000 px window [px]
+LABEL_PX = (6.5, 18.0)
+MODEL_VIEW_PX = (1000.0, 270.0)
+
+
+def label_rows(items: list[tuple[float, str]], m_per_char: float) -> list[int]:
+    """Row of each label (x centre, text) so that no two labels of a row overlap: in the given
+    order, each into the first row where it fits one character clear of the others."""
+    taken: list[list[tuple[float, float]]] = []
+    rows = []
+    for x, text in items:
+        half = 0.5 * (len(text) + 1) * m_per_char
+        r = next((r for r, spans in enumerate(taken)
+                  if all(x + half <= a or x - half >= b for a, b in spans)), len(taken))
+        if r == len(taken):
+            taken.append([])
+        taken[r].append((x - half, x + half))
+        rows.append(r)
+    return rows
+
+
+class _Layout:
+    """The model view's extent and its static labels (supports, damage, fixed sensors) placed
+    in rows under the deformed girder, sized for the default layout so that none overlap."""
+
+    def __init__(self, result, frames: _Frames):
+        layout = result.infrastructure.layout
+        x0, L = layout.bridge_start_m, layout.bridge_length_m
+        self.bottom = _deck(result) + _section_depth(result)      # the girder's underside
+        drawn = float(np.maximum(-frames.h_bridge, 0.0).max(initial=0.0))
+        pad = max(0.15 * L, 4.0)
+        self.x_range = [x0 - pad, x0 + L + pad]
+        self.groups: dict[str, list[tuple[float, str]]] = {      # placed in this order
+            "damage": [(x0 + x, t) for x, t in map(_damage_label, result.scenario.damage) if t],
+            "hanging": _hanging_labels(result),
+            "supports": [(x, t) for x, t, _ in _support_labels(result)],
+            "sensors": [(x, t) for x, t in zip(*_fixed_sensors(result)[::2])]}
+        items = [it for g in self.groups.values() for it in g]
+        top, self.first_row = -(BODY_M[1] + 2.0), self.bottom + drawn + 1.3
+        rest = self.first_row + 1.0 - top              # the view's height without label rows
+        n, rows = 1, [0] * len(items)
+        for _ in range(len(items) + 1):                # more rows shrink the scale: iterate
+            # metres per pixel: the x range across the view's width or, when the height
+            # (rest + n lines of n·LABEL_PX[1]·m) limits, rest / (MODEL_VIEW_PX[1] − n·LABEL_PX[1])
+            m_per_px = max((self.x_range[1] - self.x_range[0]) / MODEL_VIEW_PX[0],
+                           rest / max(MODEL_VIEW_PX[1] - n * LABEL_PX[1], 0.25 * MODEL_VIEW_PX[1]))
+            rows = label_rows(items, LABEL_PX[0] * m_per_px)
+            if max(rows, default=0) + 1 <= n:
+                break
+            n = max(rows) + 1
+        line = LABEL_PX[1] * m_per_px
+        self.y_range = [top, self.first_row + n * line + 1.0]
+        it = iter(rows)
+        self.y = {g: [self.first_row + next(it) * line for _ in members] for g, members in self.groups.items()}
+
+    def leaders(self, group: str, y_from) -> list[np.ndarray]:
+        """Thin lines from each feature (view y ``y_from``) down to its label."""
+        y_from = np.broadcast_to(np.asarray(y_from, float), (len(self.y[group]),))
+        return [np.array([[x, a], [x, b - 0.1]]) for (x, _), a, b in zip(self.groups[group], y_from, self.y[group])]
 
 
 def _log_model(rec, rr, result, frames: _Frames) -> None:
@@ -323,59 +501,39 @@ def _log_model(rec, rr, result, frames: _Frames) -> None:
     rec.send_columns("/model/bridge/deformed", indexes=times, columns=rr.LineStrips2D.columns(
         strips=_f32(_girder(frames.x_bridge, frames.h_bridge, deck, depth))))
 
-    # supports
-    bottom = deck + depth                       # the girder's underside (view y, down)
-    tri, pts, labels, colours = [], [], [], []
-    damaged: dict[int, list[str]] = {}
-    for d in result.scenario.damage:
-        if d.kind == "support":
-            damaged.setdefault(d.support, []).extend(
-                f"{name} {_fmt(float(v))}" for name, v in (
-                    ("k_v ×", d.vertical_factor), ("k_r ×", d.rotational_factor),
-                    ("k_v =", d.vertical_stiffness_N_m), ("k_r =", d.rotational_stiffness_Nm_rad))
-                if v is not None)
-    for i, s in enumerate(infra.supports):
-        x = x0 + s.x_m
-        tri.append([[x, bottom], [x - 0.6, bottom + 1.0], [x + 0.6, bottom + 1.0], [x, bottom]])
-        kv = "rigid" if math.isinf(s.vertical_stiffness_N_m) else _fmt(s.vertical_stiffness_N_m, "N/m")
-        kr = ("pinned" if s.rotational_stiffness_Nm_rad == 0 else "clamped"
-              if math.isinf(s.rotational_stiffness_Nm_rad) else _fmt(s.rotational_stiffness_Nm_rad, "N·m/rad"))
-        pts.append([x, bottom + 1.0])
-        labels.append(f"support {i}: {kv}, {kr}"
-                      + (f" (damaged: {', '.join(damaged[i])})" if i in damaged else ""))
-        colours.append(red if i in damaged else (60, 60, 60))
-    rec.log("/model/supports", rr.LineStrips2D(tri, colors=colours, radii=[0.05]),
-            rr.Points2D(pts, radii=[0.08], colors=colours, labels=labels, show_labels=True),
+    # supports, damage (drawn on the girder at rest), labels in rows under the girder
+    lay = _Layout(result, frames)
+    bottom = lay.bottom
+    faint = (170, 170, 170)
+    supports = _support_labels(result)
+    tri = [[[x, bottom], [x - 0.6, bottom + 1.0], [x + 0.6, bottom + 1.0], [x, bottom]] for x, _, _ in supports]
+    colours = [red if hit else (60, 60, 60) for _, _, hit in supports]
+    rec.log("/model/supports", rr.LineStrips2D(tri + lay.leaders("supports", bottom + 1.0),
+                                               colors=colours + [faint] * len(tri),
+                                               radii=[0.05] * len(tri) + [0.015] * len(tri)),
+            rr.Points2D([[x, y] for (x, _), y in zip(lay.groups["supports"], lay.y["supports"])],
+                        radii=[0.01], colors=colours, labels=[t for _, t, _ in supports], show_labels=True),
             static=True)
 
-    # damage (drawn on the girder at rest)
+    labelled = iter(zip(lay.groups["damage"], lay.y["damage"], lay.leaders("damage", bottom)))
     for i, d in enumerate(result.scenario.damage):
         path = f"/model/damage/{i}_{d.kind}"
-        if d.kind == "stiffness_loss":
-            xs = x0 + np.array([d.x_start_m, d.x_end_m])
-            rec.log(path, rr.LineStrips2D([np.c_[xs, [bottom, bottom]]], colors=[red], radii=[0.25]),
-                    rr.Points2D([[xs.mean(), bottom + 0.4]], radii=[0.01], colors=[red],
-                                labels=[f"stiffness loss {100 * (1 - d.factor):.0f} % "
-                                        f"({d.x_start_m:g}–{d.x_end_m:g} m)"], show_labels=True),
-                    static=True)
-        elif d.kind == "crack":
-            x = x0 + d.x_m
-            h = d.depth_ratio * depth
-            rec.log(path, rr.LineStrips2D([[[x, bottom], [x, bottom - h]]], colors=[red], radii=[0.15]),
-                    rr.Points2D([[x, bottom + 0.4]], radii=[0.01], colors=[red],
-                                labels=[f"crack δ = {d.depth_ratio:.2f} at {d.x_m:g} m"],
-                                show_labels=True), static=True)
-        elif d.kind == "added_mass":
-            xs = x0 + np.array([d.x_start_m, d.x_end_m])
-            y = deck
-            rec.log(path, rr.LineStrips2D([np.c_[xs, [y, y]]], colors=[orange], radii=[0.2]),
-                    rr.Points2D([[xs.mean(), y + 0.4]], radii=[0.01], colors=[orange],
-                                labels=[f"added mass {d.mass_kg_m:g} kg/m"], show_labels=True),
-                    static=True)
-        elif d.kind == "support":                  # a red ring; the support's label says what
+        if d.kind == "support":                    # a red ring; the support's label says what
             sup = infra.supports[d.support]
             rec.log(path, rr.Points2D([[x0 + sup.x_m, bottom + 0.5]], radii=[0.4],
                                       colors=[(*red, 70)]), static=True)
+            continue
+        (x, text), y, leader = next(labelled)
+        colour = orange if d.kind == "added_mass" else red
+        if d.kind == "crack":
+            mark, radius = [[x, bottom], [x, bottom - d.depth_ratio * depth]], 0.15
+        else:
+            xs = x0 + np.array([d.x_start_m, d.x_end_m])
+            level = deck if d.kind == "added_mass" else bottom
+            mark, radius = np.c_[xs, [level, level]], 0.2 if d.kind == "added_mass" else 0.25
+        rec.log(path, rr.LineStrips2D([mark, leader], colors=[colour, (*colour, 90)], radii=[radius, 0.015]),
+                rr.Points2D([[x, y]], radii=[0.01], colors=[colour], labels=[text], show_labels=True),
+                static=True)
 
     # sleepers (moving with the drawn rail), hanging sleepers
     spacing = layout.sleeper_spacing_m
@@ -391,35 +549,23 @@ def _log_model(rec, rr, result, frames: _Frames) -> None:
                     static=True)
             rec.send_columns("/model/hanging_sleepers", indexes=times, columns=rr.Points2D.columns(
                 positions=_f32(_on_rail(frames, hang * spacing, -SLEEPER_BELOW_RAIL_M))))
-            groups = _runs(hang - layout.n_approach_sleepers, np.asarray(infra.hanging_gap_m, float))
-            rec.log("/model/hanging_sleepers/labels", rr.Points2D.from_fields(
-                radii=[0.01], colors=[orange], show_labels=True,
-                labels=[(f"hanging sleeper {a:+d}" if a == b else f"hanging sleepers {a:+d}…{b:+d}")
-                        + (f" (gap {1e3 * g:.2g} mm)" if math.isfinite(g) else " (no support)")
-                        for a, b, g in groups]), static=True)
-            xc = np.array([0.5 * (a + b) for a, b, _ in groups]) + layout.n_approach_sleepers
-            rec.send_columns("/model/hanging_sleepers/labels", indexes=times,
-                             columns=rr.Points2D.columns(positions=_f32(
-                                 _on_rail(frames, xc * spacing, -SLEEPER_BELOW_RAIL_M - 0.3))))
+            rec.log("/model/hanging_sleepers/labels", rr.LineStrips2D(
+                lay.leaders("hanging", SLEEPER_BELOW_RAIL_M), colors=[(*orange, 90)], radii=[0.015]),
+                rr.Points2D([[x, y] for (x, _), y in zip(lay.groups["hanging"], lay.y["hanging"])],
+                            radii=[0.01], colors=[orange], show_labels=True,
+                            labels=[t for _, t in lay.groups["hanging"]]), static=True)
 
-    # fixed sensors (bridge and track)
-    at: dict[float, list[str]] = {}
-    for obs in result.observations:
-        spec = obs.spec
-        if spec.where == "bridge":
-            at.setdefault(round(x0 + spec.x_m, 3), []).append(spec.id)
-        elif spec.where == "rail" and spec.x_m is not None:
-            at.setdefault(round(x0 + spec.x_m, 3), []).append(spec.id)
-        elif spec.where == "sleeper" and spec.sleeper_from_bridge is not None and spacing is not None:
-            at.setdefault(round((layout.n_approach_sleepers + spec.sleeper_from_bridge) * spacing, 3),
-                          []).append(spec.id)
-    if at:
-        xs = np.array(sorted(at))
-        on_bridge = (xs >= x0 - 1e-6) & (xs <= x0 + L + 1e-6)
-        y = np.where(on_bridge, bottom - 0.35 * depth, -0.0)
-        rec.log("/model/sensors", rr.Points2D(
-            np.c_[xs, y], radii=[0.18], colors=[(0, 150, 130)],
-            labels=[", ".join(at[x]) for x in xs], show_labels=True), static=True)
+    # fixed sensors (bridge and track): markers following the drawn structure, labels in rows
+    xs, heights, ids = _fixed_sensors(result)
+    if len(xs):
+        teal = (0, 150, 130)
+        rec.log("/model/sensors", rr.Points2D.from_fields(radii=[0.18], colors=[teal]), static=True)
+        rec.send_columns("/model/sensors", indexes=times, columns=rr.Points2D.columns(
+            positions=_f32(_on_rail(frames, xs, heights))))
+        rec.log("/model/sensors/labels", rr.LineStrips2D(lay.leaders("sensors", -heights),
+                                                         colors=[(*teal, 90)], radii=[0.015]),
+                rr.Points2D(np.c_[xs, lay.y["sensors"]], radii=[0.01], colors=[teal], labels=ids,
+                            show_labels=True), static=True)
 
     # vehicles
     for k, (veh, spec) in enumerate(zip(result.vehicles, result.scenario.vehicles)):
@@ -542,18 +688,18 @@ def _property_values(rr, values: dict):
     return rr.AnyValues(**cols)
 
 
-def _blueprint(result, frames: _Frames, exaggeration: float):
-    """The default layout: model view and description on top, sensor families below."""
+def _blueprint(lay: _Layout, series: list[_Series], units: dict, exaggeration: float):
+    """The default layout: model view and description on top, one time-series view per
+    quantity below (sensor families, the model's section channels, contact forces)."""
     _, rrb = _rerun()
-    views = _view_paths(result)
-    x_range, y_range = _bounds(result, frames)
-    units = {"force": "N"}
-    for obs in result.observations:
-        units.setdefault(_view_key(obs.spec), _unit(obs.spec.unit))
-    series = [rrb.TimeSeriesView(name=f"{_VIEWS.get(key, key)} [{units.get(key, '')}]",
+    views: dict[str, list[str]] = {}
+    for s in series:
+        views.setdefault(s.key, []).append(s.path)
+    series = [rrb.TimeSeriesView(name=f"{_VIEWS.get(key, key)} [{units[key][0]}]",
                                  origin="/", contents=paths,
                                  plot_legend=rrb.PlotLegend(corner="LeftTop", visible=True))
               for key in [*_VIEWS, *sorted(set(views) - set(_VIEWS))] if (paths := views.get(key))]
+    x_range, y_range = lay.x_range, lay.y_range
     model = rrb.Spatial2DView(
         name=f"Model: vertical deformation × {exaggeration:g}", origin="/model",
         visual_bounds=rrb.VisualBounds2D(x_range=x_range, y_range=y_range),
@@ -592,7 +738,9 @@ def write_recording(result, path: str | Path, *, recording_id: str | None = None
         warnings.simplefilter("error", RerunWarning)      # a dropped log call is a failed file
         rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
         try:
-            rec.save(tmp, default_blueprint=_blueprint(result, frames, exag))
+            series = _series(result)
+            units = _view_units(series)
+            rec.save(tmp, default_blueprint=_blueprint(_Layout(result, frames), series, units, exag))
             rec.send_recording_name(str(result.scenario.name))
             rec.log("/scenario", rr.TextDocument(_scenario_markdown(result, exag, frame_rate_hz),
                                                  media_type="text/markdown"), static=True)
@@ -602,8 +750,7 @@ def write_recording(result, path: str | Path, *, recording_id: str | None = None
                 "frame_rate_hz": float(frame_rate_hz), "n_sensors": len(result.observations),
                 "sensor_seed": int(result.observations[0].seed) if result.observations else -1,
                 "dt_s": float(result.dt_s), "n_steps": int(result.n_steps)}))
-            _log_sensors(rec, rr, result)
-            _log_contact_forces(rec, rr, result)
+            _log_series(rec, rr, series, units)
             _log_model(rec, rr, result, frames)
         finally:
             rec.disconnect()                               # flushes and writes the footer

@@ -1,0 +1,104 @@
+"""Issue 20: a scenario without sensors records and exports the bridge response at its sections."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ttbsense.cli import main
+from ttbsense.scenario import load_scenario
+from ttbsense.simulation import simulate
+
+SENSORLESS = """
+name = "crack_no_sensors"
+[train]
+preset = "Manchester_x1"
+speed_km_h = 120
+[bridge]
+length_m = 12
+[[bridge.damage]]
+type = "crack"
+x_m = 6.0
+depth_ratio = 0.3
+section_depth_m = 0.8
+[geometry]
+approach_length_m = 6
+after_length_m = 3
+[irregularity]
+psd = "FRA5"
+seed = 4
+"""
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    """`ttbsense run` of a sensor-less damage scenario without [output] sections_m."""
+    root = tmp_path_factory.mktemp("issue20")
+    toml = root / "crack_no_sensors.toml"
+    toml.write_text(SENSORLESS)
+    assert main(["run", str(toml), "--out", str(root / "out")]) == 0
+    result = simulate(load_scenario(toml))
+    return {"out": root / "out", "result": result}
+
+
+def test_recording_holds_the_section_channels(run):
+    from rerun.chunk import RrdReader
+
+    result = run["result"]
+    [mid] = result.output_sections()                 # no sections asked: the midspan node
+    assert result.sections == () and mid.x_m == pytest.approx(6.0, abs=0.31)
+    path = run["out"] / "crack_no_sensors.rrd"
+    got: dict[str, list] = {}
+    for chunk in RrdReader(path).stream():
+        batch = chunk.to_record_batch()
+        if chunk.entity_path.startswith("/sections/") and "Scalars:scalars" in batch.schema.names:
+            got.setdefault(chunk.entity_path, []).extend(batch.column("Scalars:scalars").to_pylist())
+    assert set(got) == {"/sections/displacement", "/sections/acceleration", "/sections/bending_moment"}
+    assert len(got["/sections/displacement"]) == result.n_steps
+    disp = np.array(got["/sections/displacement"])[:, 0]
+    scale = np.abs(mid.disp_m).max() / np.abs(disp).max()          # display unit → m
+    assert min(abs(scale / 1e-3 - 1), abs(scale / 1e-6 - 1)) < 1e-9      # mm or µm
+    np.testing.assert_allclose(disp * scale, mid.disp_m, rtol=1e-9, atol=1e-15)
+    [recording] = RrdReader(path).recordings()
+    assert recording.recording_id == "crack_no_sensors"            # named from the scenario
+
+
+def test_dataset_readable_by_duckdb_and_polars(run):
+    duckdb = pytest.importorskip("duckdb")
+    pl = pytest.importorskip("polars")
+
+    result = run["result"]
+    [mid] = result.output_sections()
+    root = run["out"] / "crack_no_sensors_dataset"
+    sensors = pl.read_parquet(root / "sensors.parquet")
+    assert sensors["sensor_id"].to_list() == ["section0_disp", "section0_accel", "section0_moment"]
+    assert sensors["unit"].to_list() == ["m", "m/s^2", "N·m"]
+    assert sensors["x_m"].to_list() == [mid.x_m] * 3
+    con = duckdb.connect()
+    [(n, kinds)] = con.execute(f"select count(*), list(kind order by kind) from "
+                               f"'{root / 'sensors.parquet'}'").fetchall()
+    assert n == 3 and kinds == ["bending_moment", "bridge_accelerometer", "bridge_displacement"]
+    [shard] = (root / "data").glob("*.parquet")
+    [(moment,)] = con.execute(f"select section0_moment_clean from '{shard}'").fetchall()
+    np.testing.assert_allclose(moment, mid.bending_moment_Nm, rtol=1e-6)       # float32
+    signals = pl.read_parquet(shard)
+    np.testing.assert_allclose(signals["section0_disp_clean"][0].to_numpy(), mid.disp_m, rtol=1e-6,
+                               atol=1e-12)
+    np.testing.assert_array_equal(signals["section0_disp"][0].to_numpy(),
+                                  signals["section0_disp_clean"][0].to_numpy())   # noise-free
+    crossings = pl.read_parquet(root / "crossings.parquet")
+    assert crossings["sensor_seed"].to_list() == [None] and crossings["damage_type"][0] == "crack"
+
+
+def test_an_empty_sensor_table_keeps_its_columns(tmp_path):
+    duckdb = pytest.importorskip("duckdb")
+    pl = pytest.importorskip("polars")
+    import pyarrow.parquet as pq
+
+    from ttbsense.writers.parquet import SENSORS_SCHEMA, sensors_table
+
+    pq.write_table(sensors_table([], {}), tmp_path / "sensors.parquet")
+    assert pq.read_schema(tmp_path / "sensors.parquet") == SENSORS_SCHEMA
+    assert pl.read_parquet(tmp_path / "sensors.parquet").columns == SENSORS_SCHEMA.names
+    [(n,)] = duckdb.connect().execute(f"select count(*) from '{tmp_path / 'sensors.parquet'}'").fetchall()
+    assert n == 0
