@@ -138,7 +138,7 @@ def test_an_interrupted_dataset_is_flagged_until_resumed(done, tmp_path, monkeyp
         generate(small(), tmp_path, progress=False)
     with pytest.raises(ScenarioError, match=r"incomplete.*Rerun the same `ttbsense generate"):
         open_dataset(tmp_path)
-    assert (tmp_path / "manifest.parquet").exists() and json.loads((tmp_path / MARKER).read_text())["complete"] is False
+    assert (tmp_path / campaign.MANIFEST).exists() and json.loads((tmp_path / MARKER).read_text())["complete"] is False
     monkeypatch.setattr(campaign, "_finish", real)
     generate(small(), tmp_path, progress=False)                            # resumes and completes
     assert open_dataset(tmp_path).crossings().num_rows == 4
@@ -156,8 +156,8 @@ def test_inspect_flags_an_incomplete_dataset(done, tmp_path, capsys):
     assert "4 crossings" in out.out and "incomplete" in out.err and "Rerun" in out.err
 
 
-@pytest.mark.parametrize("damaged", ["manifest.parquet", "parts/signals-000000.parquet",
-                                     "parts/labels-000000.parquet"])
+@pytest.mark.parametrize("damaged", [".campaign/manifest.pq", ".campaign/parts/signals-000000.pq",
+                                     ".campaign/parts/labels-000000.pq"])
 def test_a_truncated_state_file_heals_on_resume(done, tmp_path, damaged):
     generate(small(), tmp_path, progress=False)
     f = tmp_path / damaged

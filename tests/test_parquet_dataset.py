@@ -81,10 +81,70 @@ def test_polars_and_duckdb_read_the_same_values(root):
     assert df["damage_type"][0] == "crack"
     t = duckdb.sql(f"SELECT crossing_id, bridge_acc_L2 FROM read_parquet('{root}/data/*.parquet') "
                    "ORDER BY crossing_id").to_arrow_table()
-    a = t["bridge_acc_L2"].combine_chunks().flatten().to_numpy().reshape(t.num_rows, -1)
     for i, c in enumerate(crossings()):
-        o = observation(c, "bridge_acc_L2")
-        np.testing.assert_array_equal(a[i, : len(o.noisy)], o.noisy.astype(np.float32))
+        np.testing.assert_array_equal(np.asarray(t["bridge_acc_L2"][i].as_py(), np.float32),
+                                      observation(c, "bridge_acc_L2").noisy.astype(np.float32))
+
+
+def test_trimmed_signals_come_with_their_time_vectors(root):
+    d = open_dataset(root)
+    got = d.signals(["strain_L2", "body_acc", "gnss"], trim=True)
+    for s, rec in got.items():
+        assert list(rec.crossing_id) == [0, 1, 2]
+        for i, c in enumerate(crossings()):
+            o = observation(c, s)
+            assert len(rec.t[i]) == len(rec.values[i]) == len(o.noisy)          # no padding, no NaN tail
+            np.testing.assert_array_equal(rec.values[i], o.noisy.astype(np.float32))
+            np.testing.assert_allclose(rec.t[i], o.t_s, rtol=0, atol=1e-9)      # t0 + k / rate
+    lengths = {len(v) for v in got["strain_L2"].values}
+    assert len(lengths) > 1                              # the crossings differ in length (speeds)
+    clean = d.signals(["strain_L2"], trim=True, clean=True)["strain_L2"]
+    np.testing.assert_array_equal(clean.values[1], observation(crossings()[1], "strain_L2").clean.astype(np.float32))
+
+
+def test_sql_aggregates_over_a_signal_see_only_its_samples(root):
+    """Variable-length lists: DuckDB's list_max (and polars' list.max) over a signal column equal
+    numpy's max of the trimmed signal (a NaN pad would make DuckDB return NaN for every row)."""
+    duckdb = pytest.importorskip("duckdb")
+    polars = pytest.importorskip("polars")
+    rows = duckdb.sql(f"SELECT crossing_id, list_max(strain_L2) AS m, len(strain_L2) AS n, "
+                      f"strain_L2_n_samples AS k FROM read_parquet('{root}/data/*.parquet') "
+                      "ORDER BY crossing_id").fetchall()
+    trimmed = open_dataset(root).signals(["strain_L2"], trim=True)["strain_L2"]
+    assert len(rows) == 3
+    for (cid, m, n, k), v in zip(rows, trimmed.values):
+        assert n == k == len(v) and np.isfinite(m)
+        assert np.float32(m) == np.max(v)
+    pl_max = open_dataset(root).polars().sort("crossing_id").select(polars.col("strain_L2").list.max()).collect()
+    assert [np.float32(x) for x in pl_max["strain_L2"]] == [np.max(v) for v in trimmed.values]
+
+
+def test_rows_place_the_crossing_in_space_and_time(root):
+    """The first axle enters the bridge at (bridge start − x₀)/v; every axle's entry and exit
+    equal the times its recorded position passes the bridge ends; fixed sensors' track x is the
+    bridge start plus their bridge-local x."""
+    t = open_dataset(root).table()
+    sensors = {r["sensor_id"]: r for r in open_dataset(root).sensors().to_pylist()}
+    for row, c in zip(t.to_pylist(), crossings()):
+        r = c.result
+        v = r.scenario.speed_m_s
+        start, end = row["bridge_start_m"], row["bridge_end_m"]
+        assert end - start == pytest.approx(r.infrastructure.layout.bridge_length_m, abs=1e-12)
+        assert start == pytest.approx(r.infrastructure.layout.bridge_start_m, abs=1e-12)
+        assert row["axle_enter_bridge_s"][0] == pytest.approx((start - r.x_front_m[0]) / v, rel=1e-12)
+        x = np.hstack([veh.wheel_x_m for veh in r.vehicles])                  # (nt, axles) recorded
+        for a in range(x.shape[1]):
+            enter = np.interp(start, x[:, a], r.t_s)
+            leave = np.interp(end, x[:, a], r.t_s)
+            assert abs(row["axle_enter_bridge_s"][a] - enter) < 1e-9
+            assert abs(row["axle_leave_bridge_s"][a] - leave) < 1e-9
+        assert row["strain_L2_x_track_m"] == pytest.approx(start + sensors["strain_L2"]["x_bridge_m"], abs=1e-12)
+        assert sensors["strain_L2"]["x_bridge_m"] == 6.0 and row["body_acc_x_track_m"] is None
+        assert row["strain_L2_rate_hz"] == sensors["strain_L2"]["rate_hz"]
+        assert (row["site_id"], row["state_id"], row["solve_id"], row["realisation"]) == \
+            (0, row["crossing_id"], row["crossing_id"], 0)
+    assert sensors["body_acc"]["carrier"] == "vehicle 0 body"
+    assert sensors["axle_box_acc_w1"]["carrier"] == "vehicle 0 wheel 0"
 
 
 def test_huggingface_datasets_finds_the_splits(root):

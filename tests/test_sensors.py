@@ -221,3 +221,48 @@ def test_slow_position_sensor_follows_the_train_despite_the_anti_alias_filter():
     true = np.interp(o.t_s, r.t_s, r.vehicles[0].wheel_x_m[:, 0])
     assert len(o.clean) >= 2 and np.ptp(true) > 30.0
     np.testing.assert_allclose(o.clean, true, rtol=0, atol=1e-6)
+
+
+ERROR_FREE = dict(noise_density=0.0, drift_per_sqrt_s=0.0, gain_error=0.0, bias=0.0, range=float("inf"),
+                  bits=None, dropout_probability=0.0, clock_offset_s=0.0, jitter_s=0.0)
+PLACES = {"bridge": {"x_m": 6.0}, "rail": {"x_m": -3.0}, "sleeper": {"sleeper_from_bridge": -5},
+          "wheel": {"wheel": 0}, "vehicle": {}}
+
+
+@lru_cache(maxsize=None)
+def error_free_crossing():
+    """One short crossing with a sensor of every kind: a band (low-pass, and a high-pass where it
+    is not a static quantity) and a lower rate than the solver's, but no error terms."""
+    from ttbsense.sensors.spec import KINDS
+
+    sensors = []
+    for kind, (_, family, where) in sorted(KINDS.items()):
+        slow = family in ("position", "speed")
+        sensors.append({"id": kind, "kind": kind, "rate_hz": 10.0 if slow else 200.0, "bandwidth_hz": 4.0 if slow else 30.0,
+                        **({} if family in ("position", "speed", "displacement", "rotation", "strain", "force")
+                           else {"highpass_hz": 0.5}), **PLACES[where], **ERROR_FREE})
+    return simulate(Scenario.from_dict({**BASE, "bridge": {"length_m": 12},
+                                        "geometry": {"approach_length_m": 6, "after_length_m": 3},
+                                        "sensors": {"sensor": sensors, "seed": 3}}))
+
+
+@pytest.mark.parametrize("kind", sorted(__import__("ttbsense.sensors.spec", fromlist=["KINDS"]).KINDS))
+def test_a_sensor_without_error_terms_records_exactly_its_clean_twin(kind):
+    """`clean` is what a perfect sensor with the same band records: with every error term off
+    (noise, drift, gain, bias, clipping, quantisation, dropouts, clock offset, jitter) the
+    recorded signal equals it sample for sample, for every sensor kind."""
+    obs = {o.id: o for o in error_free_crossing().observations}[kind]
+    assert len(obs.noisy) > 5 and np.isfinite(obs.noisy).all()
+    np.testing.assert_array_equal(obs.noisy, obs.clean)
+
+
+def test_the_clean_twin_goes_through_the_sensor_band():
+    """A 40 Hz tone through a sensor with a 10 Hz order-2 Butterworth band: the clean record
+    keeps |H| = 1/√(1 + (f/f_c)⁴) = 0.0624 of it (within 3 %; bilinear warping is 0.2 % here),
+    not the whole tone."""
+    spec = SensorSpec(id="b", kind="bridge_accelerometer", rate_hz=200.0, bandwidth_hz=10.0)
+    t = np.arange(40000) / 2000.0
+    obs = measure(spec, t, np.sin(2 * np.pi * 40.0 * t), seed=0)
+    steady = slice(400, -200)
+    a = _amplitude(obs.t_s[steady], obs.clean[steady], 40.0)
+    assert abs(a / (1 / np.sqrt(1 + 4.0**4)) - 1) < 0.03, a

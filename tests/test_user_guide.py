@@ -9,6 +9,7 @@ import dataclasses
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from ttbsense import schema
@@ -268,6 +269,9 @@ def test_example_dataset(examples):
     ex = examples["smoke_dataset"]
     recipe = load_recipe(ROOT / "datasets" / "smoke.toml")
     n = recipe.crossings * recipe.noise_realisations
+    tr = ex["trimmed"]
+    assert len(tr.values) == ex["stats"]["splits"]["test"]
+    assert all(len(t) == len(v) and np.isfinite(v).all() for t, v in zip(tr.t, tr.values))
     assert ex["stats"]["failed"] == 0 and sum(ex["stats"]["splits"].values()) == n
     assert ex["frame"].height == n
     assert 0 < ex["damaged"].height < n and ex["damaged"]["damage_severity"].min() > 0
@@ -451,7 +455,7 @@ def test_parquet_columns_are_documented_both_ways(kitchen, examples):
     assert set(pq.read_schema(next((root / "fields").glob("*.parquet"))).names) == \
         names_in(tables["parquet fields"])
     campaign = examples["smoke_dataset"]["root"]
-    assert set(pq.read_schema(campaign / "manifest.parquet").names) == names_in(tables["parquet manifest"])
+    assert set(pq.read_schema(campaign / ".campaign" / "manifest.pq").names) == names_in(tables["parquet manifest"])
     campaign_ids = pq.read_table(campaign / "sensors.parquet")["sensor_id"].to_pylist()
     assert set(pq.read_schema(next((campaign / "data").glob("*.parquet"))).names) == \
         expand(names_in(tables["parquet signals"]), campaign_ids)

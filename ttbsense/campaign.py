@@ -6,20 +6,23 @@ A recipe (``datasets/*.toml``) names a base scenario and how to vary it:
 - ``[parameters]``: dotted scenario keys → a value or a distribution table
   (``{uniform = [a, b]}``, ``{normal = [μ, σ], min = …, max = …}`` (truncated), ``{loguniform = [a, b]}``,
   ``{integers = [a, b]}`` (inclusive), ``{choice = [...], weights = [...]}``, ``{grid = [...]}``);
-- ``sampling = "random"`` (``crossings`` draws), ``"grid"`` (product of the grid lists) or ``"zip"``;
-- ``[[damage]]`` / ``[[hanging_sleepers]]``: present with ``probability``, fields as distributions
-  (stiffness loss: ``location_m``, ``extent_m``, ``severity`` = 1 − factor; crack: ``x_m``,
-  ``depth_ratio``, ``section_depth_m``; hanging sleepers: ``from_bridge``, ``count``, ``gap_m``);
-- ``[splits]``: fractions (``train = 0.8`` …) or a hold-out rule (``hold_out = "train.speed_km_h"``,
-  ``test = [150, 170]``: crossings whose value lies in the range go to ``test``);
-- ``noise_realisations``: sensor noise draws per solve (no new solve for each);
-- ``trains_per_state``: trains per bridge state (bridge, track, environment, damage drawn once per
-  state; ``train.*`` and ``irregularity.*`` per train). Every key: the user guide's recipe table.
+- levels: ``sites`` (a bridge with its track, rail profile and sensors) × ``states_per_site``
+  (the site under one condition: damage, hanging sleepers, environment) × ``passes_per_state``
+  (train crossings); each parameter is drawn at its level (`level_of`, or ``level = …``);
+  ``crossings = N`` alone: N passes, each state its own site;
+- ``sampling = "random"``, ``"grid"`` (product of the grid lists, one pass per point) or ``"zip"``;
+- ``[[damage]]`` / ``[[hanging_sleepers]]`` (per state): present with ``probability``, fields as
+  distributions (stiffness loss: ``location_m``, ``extent_m``, ``severity`` = 1 − factor; crack:
+  ``x_m``, ``depth_ratio``, ``section_depth_m``; hanging sleepers: ``from_bridge``, ``count``, ``gap_m``);
+- ``[splits]``: fractions (``train = 0.8`` …, stratified) or a hold-out rule (``hold_out = "key"``,
+  ``test = [a, b]``) over whole groups (``group = "state"`` or ``"site"``), each split holding at
+  least ``min_states_per_class`` healthy and damaged states (`assign_splits`);
+- ``noise_realisations``: sensor noise draws per solve (no new solve for each).
+Every key: the user guide's recipe table.
 
-Seeds: ``SeedSequence(seed).spawn(n_states)``; each state's child spawns one child for the state's
-draws and one per train (its parameters, irregularity seed and sensor seeds), so a crossing does
-not depend on the worker that ran it. Workers run whole states (one model and factorisation per
-state) and write their rows as parts into the output store; the manifest records every solve.
+Seeds: ``SeedSequence(seed)`` spawns sites → states → passes (`plan`), so a crossing does not
+depend on the worker that ran it. Workers run whole states (one model and factorisation per
+state) and write their rows as parts into the campaign folder; the manifest records every solve.
 """
 
 from __future__ import annotations
@@ -40,22 +43,24 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .recipe_checks import check_recipe
+from .recipe_checks import SPLIT_OPTIONS, check_recipe
 from .tomlfile import read_toml
 from .ownership import claim, fingerprint, locked, write_marker
 from .storage import Store
 from .errors import ScenarioError, check_keys, require, unknown_name
 from .scenario import Scenario
 from .writers.parquet import (Crossing, _write, crossings_table, dataset_card, signals_table,
-                              write_metadata)
+                              split_label_states, write_metadata)
 
 log = logging.getLogger(__name__)
 
 RECIPE_KEYS = {"name", "description", "base", "sampling", "crossings", "seed", "parameters", "damage",
                "hanging_sleepers", "splits", "noise_realisations", "sensors", "shard_size",
-               "trains_per_state"}
-PER_TRAIN = ("train.", "irregularity.")   # parameters drawn per crossing; the rest per bridge state
+               "sites", "states_per_site", "passes_per_state", "trains_per_state"}
+LEVELS = ("site", "state", "pass")
 DISTRIBUTIONS = {"uniform", "normal", "loguniform", "integers", "choice", "grid"}
+SPLIT_KEYS = {"hold_out", *SPLIT_OPTIONS}
+SPLIT_SEED_KEY = 2**32 - 1     # spawn key of the split draws: SeedSequence(seed, spawn_key=(it,))
 
 
 def draw(spec, rng: np.random.Generator, field: str):
@@ -64,7 +69,7 @@ def draw(spec, rng: np.random.Generator, field: str):
         return spec
     kinds = [k for k in spec if k in DISTRIBUTIONS]
     if len(kinds) != 1:
-        bad = [k for k in spec if k not in DISTRIBUTIONS | {"min", "max", "weights"}]
+        bad = [k for k in spec if k not in DISTRIBUTIONS | {"min", "max", "weights", "level"}]
         if bad:
             raise unknown_name(f"{field}", bad[0], DISTRIBUTIONS)
         return spec                                           # a plain table value
@@ -105,9 +110,27 @@ def _get(data: dict, dotted: str):
     return node
 
 
+def level_of(key: str, spec) -> str:
+    """The level a parameter is drawn at: its ``level`` if given, else ``train.*`` per pass,
+    ``environment.*`` per state and every other key (bridge, track, rail profile, sensors,
+    geometry, solver) per site."""
+    if isinstance(spec, dict) and "level" in spec:
+        require(spec["level"] in LEVELS, f"recipe.parameters[{key!r}].level", spec["level"],
+                "'site', 'state' or 'pass'")
+        return spec["level"]
+    return "pass" if key.startswith("train.") else "state" if key.startswith("environment.") else "site"
+
+
+def _is_grid(spec) -> bool:
+    return isinstance(spec, dict) and "grid" in spec
+
+
 @dataclass(frozen=True)
 class Task:
-    """One solve: its scenario (as a TOML-like dict), the crossings it yields and their seeds."""
+    """One solve (one pass of a train over a state of a site): its scenario (as a TOML-like
+    dict), the crossings it yields (one per noise realisation), their splits and seeds.
+    ``spawn_key``: the pass's `numpy.random.SeedSequence` is ``SeedSequence(recipe seed,
+    spawn_key=spawn_key)``; ``cell``: the state's label and damage cell (for stratification)."""
 
     solve: int
     crossing_ids: tuple[int, ...]
@@ -115,6 +138,10 @@ class Task:
     scenario: dict
     sensor_seeds: tuple[int, ...]
     recording: tuple | None = None      # (store root, relative path) of this solve's .rrd
+    site_id: int = 0
+    state_id: int = 0
+    spawn_key: tuple[int, ...] = ()
+    cell: tuple = ("healthy",)
 
 
 @dataclass(frozen=True)
@@ -123,7 +150,7 @@ class Recipe:
     description: str
     base: dict
     sampling: str
-    crossings: int
+    crossings: int                      # passes in all (sites × states_per_site × passes_per_state)
     seed: int
     parameters: dict
     damage: tuple
@@ -131,7 +158,13 @@ class Recipe:
     splits: dict
     noise_realisations: int
     shard_size: int
-    trains_per_state: int = 1
+    passes_per_state: int = 1
+    states_per_site: int = 1
+    sites: int | None = None            # None: every state its own site (``crossings`` given)
+
+    @property
+    def trains_per_state(self) -> int:
+        return self.passes_per_state
 
 
 def load_recipe(path: str | Path) -> Recipe:
@@ -139,8 +172,21 @@ def load_recipe(path: str | Path) -> Recipe:
     return recipe_from_dict(read_toml(path, "recipe file"), path.parent)
 
 
+def _positive_int(data: dict, key: str, default):
+    v = data.get(key, default)
+    require(v is None or (isinstance(v, int) and not isinstance(v, bool) and v >= 1), f"recipe.{key}", v,
+            "an integer >= 1")
+    return v
+
+
 def recipe_from_dict(data: dict, base_dir: Path | None = None) -> Recipe:
     check_keys("recipe", data, RECIPE_KEYS)
+    if "trains_per_state" in data:
+        raise ScenarioError(
+            f"recipe.trains_per_state: got {data['trains_per_state']!r}; allowed: nothing (renamed). "
+            f"Write passes_per_state = {data['trains_per_state']!r}; a recipe now says sites, "
+            "states_per_site and passes_per_state (crossings = N alone keeps meaning N passes, "
+            "each state its own site).")
     base = data.get("base", {})
     require(isinstance(base, (str, dict)), "recipe.base", base, "a scenario table or a scenario file name")
     if isinstance(base, str):
@@ -158,23 +204,33 @@ def recipe_from_dict(data: dict, base_dir: Path | None = None) -> Recipe:
         base["sensors"] = data["sensors"]
     sampling = data.get("sampling", "random")
     require(sampling in ("random", "grid", "zip"), "recipe.sampling", sampling, "'random', 'grid' or 'zip'")
-    splits = data.get("splits", {"train": 1.0})
+    pps = _positive_int(data, "passes_per_state", 1)
+    sps = _positive_int(data, "states_per_site", 1)
+    sites = _positive_int(data, "sites", None)
+    if sites is not None and "crossings" in data:
+        raise ScenarioError(f"recipe.crossings: got {data['crossings']!r} with sites = {sites}; allowed: "
+                            "one of them (the passes are sites × states_per_site × passes_per_state)")
+    if sites is not None and sampling != "random":
+        raise ScenarioError(f"recipe.sites: got {sites!r} with sampling = {sampling!r}; allowed: only with "
+                            "sampling = 'random' (a grid gives one pass per point)")
+    crossings = sites * sps * pps if sites is not None else _positive_int(data, "crossings", 1)
     r = Recipe(name=data.get("name", "campaign"), description=data.get("description", ""), base=base,
-               sampling=sampling, crossings=int(data.get("crossings", 1)), seed=int(data.get("seed", 0)),
+               sampling=sampling, crossings=crossings, seed=int(data.get("seed", 0)),
                parameters=dict(data.get("parameters", {})), damage=tuple(data.get("damage", ())),
-               hanging_sleepers=tuple(data.get("hanging_sleepers", ())), splits=splits,
+               hanging_sleepers=tuple(data.get("hanging_sleepers", ())),
+               splits=dict(data.get("splits", {"train": 1.0})),
                noise_realisations=int(data.get("noise_realisations", 1)),
-               shard_size=int(data.get("shard_size", 100)),
-               trains_per_state=data.get("trains_per_state", 1))
-    require(r.crossings >= 1, "recipe.crossings", r.crossings, ">= 1")
-    require(isinstance(r.trains_per_state, int) and r.trains_per_state >= 1, "recipe.trains_per_state",
-            r.trains_per_state, "an integer >= 1")
+               shard_size=int(data.get("shard_size", 100)), passes_per_state=pps, states_per_site=sps,
+               sites=sites)
     require(r.noise_realisations >= 1, "recipe.noise_realisations", r.noise_realisations, ">= 1")
+    for key, spec in r.parameters.items():
+        level_of(key, spec)
+    _check_split_rule(r)
     return r
 
 
 def _grid_points(recipe: Recipe) -> list[dict]:
-    keys = [k for k, v in recipe.parameters.items() if isinstance(v, dict) and "grid" in v]
+    keys = [k for k, v in recipe.parameters.items() if _is_grid(v)]
     lists = [recipe.parameters[k]["grid"] for k in keys]
     if recipe.sampling == "zip":
         n = {len(v) for v in lists}
@@ -186,85 +242,110 @@ def _grid_points(recipe: Recipe) -> list[dict]:
     return [dict(zip(keys, c)) for c in combos]
 
 
-def _damage(entry: dict, rng, field: str) -> dict | None:
+def _damage(entry: dict, rng, field: str) -> tuple[dict | None, tuple]:
+    """A damage drawn from its table (None: absent) and its cell: the values of the fields
+    drawn by ``choice`` (the recipe's design cells)."""
     entry = dict(entry)
     p = entry.pop("probability", 1.0)
     if rng.random() >= p:
-        return None
+        return None, ()
     kind = entry.pop("type", "stiffness_loss")
     values = {k: draw(v, rng, f"{field}.{k}") for k, v in entry.items()}
+    cell = tuple((k, values[k]) for k, v in entry.items() if isinstance(v, dict) and "choice" in v)
     if kind == "stiffness_loss":
         check_keys(field, values, {"location_m", "extent_m", "severity"})
         c, e = values["location_m"], values.get("extent_m", 2.0)
-        return {"type": kind, "x_start_m": c - e / 2, "x_end_m": c + e / 2, "factor": 1 - values["severity"]}
-    return {"type": kind, **values}
+        return {"type": kind, "x_start_m": c - e / 2, "x_end_m": c + e / 2, "factor": 1 - values["severity"]}, cell
+    return {"type": kind, **values}, cell
 
 
-def _split_of(recipe: Recipe, scenario: dict, u: float) -> str:
-    rule = recipe.splits
-    if "hold_out" in rule:
-        value = _get(scenario, rule["hold_out"])
-        for name, rng_ in rule.items():
-            if name != "hold_out" and rng_[0] <= value <= rng_[1]:
-                return name
-        return "train"
-    names = list(rule)
-    edges = np.cumsum([rule[n] for n in names])
-    require(abs(edges[-1] - 1) < 1e-9, "recipe.splits", rule, "fractions that sum to 1")
-    return names[int(np.searchsorted(edges, u, side="right"))] if u < edges[-1] else names[-1]
+def _levels(recipe: Recipe) -> dict[str, list[str]]:
+    out: dict[str, list[str]] = {lv: [] for lv in LEVELS}
+    for key, spec in recipe.parameters.items():
+        out[level_of(key, spec)].append(key)
+    return out
 
 
-def _per_train(key: str) -> bool:
-    return key.startswith(PER_TRAIN)
+def _irregularity_level(recipe: Recipe) -> str:
+    """The rail profile (and its seed) belongs to the site, unless an ``irregularity.*``
+    parameter is drawn at a finer level."""
+    found = [level_of(k, v) for k, v in recipe.parameters.items() if k.startswith("irregularity.")]
+    return max(found, key=LEVELS.index, default="site")
 
 
 def plan(recipe: Recipe) -> list[Task]:
-    """All solves of a recipe, in order, with their parameters and seeds (no solving).
+    """All solves of a recipe, in order, with their parameters, seeds and splits (no solving).
 
-    Solves come in bridge states of ``trains_per_state`` consecutive trains: the state draws the
-    bridge, track, environment and damage parameters (and a fraction split) once; each train
-    draws the ``train.*`` and ``irregularity.*`` parameters, its irregularity seed and its sensor
-    seeds. Seeds: ``SeedSequence(seed).spawn(n_states)``, each state's child spawning one child
-    for the state and one per train. Grid values apply per solve (a grid over a bridge key gives
-    each solve its own bridge, whatever ``trains_per_state``).
+    Levels: a *site* (one bridge with its track, rail profile and sensors) has
+    ``states_per_site`` *states* (the site under one condition: damage, hanging sleepers,
+    environment), each crossed by ``passes_per_state`` trains (*passes*). Each parameter is
+    drawn at its level (`level_of`). Seeds: ``SeedSequence(seed).spawn(sites)``; a site's child
+    spawns one child for its own draws and one per state, a state's one for its own draws and
+    one per pass (its parameters and sensor seeds); every pass's spawn key is recorded. With
+    ``crossings = N`` (no ``sites``) each state is its own site. Grid points are passes, grouped
+    in order; a site- or state-level grid key must be constant within its group. Splits are
+    assigned per group afterwards (`assign_splits`); a rule that would leak or cannot meet the
+    per-class minimum is refused here, before any work.
     """
-    points = _grid_points(recipe) if recipe.sampling in ("grid", "zip") else [{}] * recipe.crossings
-    per = recipe.trains_per_state
-    states = np.random.SeedSequence(recipe.seed).spawn(-(-len(points) // per))
+    grid = recipe.sampling in ("grid", "zip")
+    points = _grid_points(recipe) if grid else [{}] * recipe.crossings
+    pps, sps = recipe.passes_per_state, recipe.states_per_site
+    n_sites = -(-len(points) // (pps * sps))
+    levels = _levels(recipe)
+    irr_level = _irregularity_level(recipe)
+    k = recipe.noise_realisations
     tasks = []
-    for s_index, state_seq in enumerate(states):
-        state_seq, *train_seqs = state_seq.spawn(per + 1)
-        rng = np.random.default_rng(state_seq)
-        state = {key: draw(spec, rng, f"recipe.parameters.{key!r}")
-                 for key, spec in recipe.parameters.items()
-                 if not _per_train(key) and not (isinstance(spec, dict) and "grid" in spec)}
-        damage = [d for j, e in enumerate(recipe.damage)
-                  if (d := _damage(e, rng, f"recipe.damage[{j}]")) is not None]
-        hanging = []
-        for j, e in enumerate(recipe.hanging_sleepers):
-            e = dict(e)
-            if rng.random() < e.pop("probability", 1.0):
-                hanging.append({k: draw(v, rng, f"recipe.hanging_sleepers[{j}].{k}") for k, v in e.items()})
-        u_split = float(rng.random())
-        for j, child in enumerate(train_seqs):
-            i = s_index * per + j
-            if i >= len(points):
+    for s_index, site_seq in enumerate(np.random.SeedSequence(recipe.seed).spawn(n_sites)):
+        site_own, *state_seqs = site_seq.spawn(1 + sps)
+        site = _draw_level(recipe, levels["site"], site_own)
+        for j, state_seq in enumerate(state_seqs):
+            state_id = s_index * sps + j
+            if state_id * pps >= len(points):
                 break
-            tasks.append(_task(recipe, i, points[i], state, damage, hanging, u_split, child))
-    return tasks
+            state_own, *pass_seqs = state_seq.spawn(1 + pps)
+            rng = np.random.default_rng(state_own)
+            state = _draw_level(recipe, levels["state"], state_own, rng)
+            drawn = [_damage(e, rng, f"recipe.damage[{i}]") for i, e in enumerate(recipe.damage)]
+            damage = [d for d, _ in drawn if d is not None]
+            hanging = []
+            for i, e in enumerate(recipe.hanging_sleepers):
+                e = dict(e)
+                if rng.random() < e.pop("probability", 1.0):
+                    hanging.append({f: draw(v, rng, f"recipe.hanging_sleepers[{i}].{f}") for f, v in e.items()})
+            cell = ("damaged" if damage or hanging else "healthy",) + tuple(c for d, c in drawn if d is not None)
+            for p, pass_seq in enumerate(pass_seqs):
+                i = state_id * pps + p
+                if i >= len(points):
+                    break
+                seqs = {"site": site_own, "state": state_own, "pass": pass_seq}
+                data = _scenario(recipe, i, points[i], {**site, **state}, levels["pass"], damage, hanging,
+                                 pass_seq, seqs[irr_level])
+                seeds = tuple(int(x) for x in pass_seq.generate_state(k + 1, np.uint32)[1:])
+                tasks.append(Task(i, tuple(range(i * k, (i + 1) * k)), ("train",) * k, data, seeds,
+                                  site_id=s_index, state_id=state_id, spawn_key=tuple(pass_seq.spawn_key),
+                                  cell=cell))
+    if grid:
+        _check_grid_levels(recipe, tasks)
+    return assign_splits(recipe, tasks)
 
 
-def _task(recipe: Recipe, i: int, point: dict, state: dict, damage: list, hanging: list,
-          u_split: float, child: np.random.SeedSequence) -> Task:
-    rng = np.random.default_rng(child)
+def _draw_level(recipe: Recipe, keys: list[str], seq, rng=None) -> dict:
+    rng = rng if rng is not None else np.random.default_rng(seq)
+    return {key: draw(recipe.parameters[key], rng, f"recipe.parameters.{key!r}")
+            for key in keys if not _is_grid(recipe.parameters[key])}
+
+
+def _scenario(recipe: Recipe, i: int, point: dict, drawn: dict, pass_keys: list[str], damage: list,
+              hanging: list, pass_seq, irr_seq) -> dict:
+    rng = np.random.default_rng(pass_seq)
     data = copy.deepcopy(recipe.base)
-    for key, spec in recipe.parameters.items():
+    for key in recipe.parameters:
         if key in point:
             value = point[key]
-        elif _per_train(key):
-            value = draw(spec, rng, f"recipe.parameters.{key!r}")
+        elif key in pass_keys:
+            value = draw(recipe.parameters[key], rng, f"recipe.parameters.{key!r}")
         else:
-            value = state[key]
+            value = drawn[key]
         _set(data, key, value)
     if damage:
         data.setdefault("bridge", {})["damage"] = data.get("bridge", {}).get("damage", []) + copy.deepcopy(damage)
@@ -272,12 +353,127 @@ def _task(recipe: Recipe, i: int, point: dict, state: dict, damage: list, hangin
         data.setdefault("track", {})["hanging_sleepers"] = copy.deepcopy(hanging)
     irr = data.setdefault("irregularity", {})
     if irr.get("psd", "smooth") != "smooth" and not irr.get("file"):
-        irr["seed"] = int(child.generate_state(1, np.uint32)[0])
+        irr["seed"] = int(irr_seq.generate_state(1, np.uint32)[0])
     data["name"] = f"{recipe.name}-{i:05d}"
-    k = recipe.noise_realisations
-    seeds = tuple(int(s) for s in child.generate_state(k + 1, np.uint32)[1:])
-    split = _split_of(recipe, data, u_split)
-    return Task(i, tuple(range(i * k, (i + 1) * k)), (split,) * k, data, seeds)
+    return data
+
+
+def _check_grid_levels(recipe: Recipe, tasks: list[Task]) -> None:
+    """A grid key drawn per site (or state) must take one value within each site (state)."""
+    for key, spec in recipe.parameters.items():
+        level = level_of(key, spec)
+        if not _is_grid(spec) or level == "pass":
+            continue
+        group = {}
+        for t in tasks:
+            g = t.site_id if level == "site" else t.state_id
+            value = _get(t.scenario, key)
+            if group.setdefault(g, value) != value:
+                raise ScenarioError(
+                    f"recipe.parameters[{key!r}]: got grid values {group[g]!r} and {value!r} within one "
+                    f"{level}; allowed: one value per {level} (set passes_per_state / states_per_site so "
+                    f"that each {level} holds one grid value, or level = \"pass\")")
+
+
+def _check_split_rule(recipe: Recipe) -> None:
+    """Refuse a split rule that would put the crossings of one group in two splits."""
+    rule = recipe.splits
+    check_keys("recipe.splits", [k for k in rule if not isinstance(rule[k], (int, float, list))],
+               SPLIT_KEYS)
+    group = rule.get("group", "state")
+    require(group in ("state", "site"), "recipe.splits.group", group, "'state' or 'site'")
+    m = rule.get("min_states_per_class", 1)
+    require(isinstance(m, int) and m >= 0, "recipe.splits.min_states_per_class", m, "an integer >= 0")
+    names = [k for k in rule if k not in SPLIT_KEYS]
+    require(bool(names), "recipe.splits", rule, "at least one split")
+    if "hold_out" in rule:
+        key = rule["hold_out"]
+        level = level_of(key, recipe.parameters.get(key))
+        if key not in recipe.parameters:
+            level = "site"                                  # a fixed value: the same everywhere
+        if LEVELS.index(level) > LEVELS.index(group):
+            raise ScenarioError(
+                f"recipe.splits.hold_out: got {key!r}, drawn per {level}; allowed: a key drawn per "
+                f"{group} or coarser. Split groups are whole {group}s, and the {level}s of one {group} "
+                f"would fall on both sides of the hold-out, so a model could recognise the {group} "
+                f"instead of learning the label. Draw it per {group} "
+                f"(level = \"{group}\" in [parameters]) or hold out another key.")
+        for n in names:
+            v = rule[n]
+            require(isinstance(v, list) and len(v) == 2, f"recipe.splits.{n}", v, "a range [low, high]")
+    else:
+        for n in names:
+            require(isinstance(rule[n], (int, float)) and rule[n] >= 0, f"recipe.splits.{n}", rule[n],
+                    "a fraction >= 0")
+        total = sum(rule[n] for n in names)
+        require(abs(total - 1) < 1e-9, "recipe.splits", {n: rule[n] for n in names}, "fractions that sum to 1")
+
+
+def assign_splits(recipe: Recipe, tasks: list[Task]) -> list[Task]:
+    """Every task's split, by whole groups (states, or sites with ``group = "site"``).
+
+    Hold-out: a group goes to the split whose range holds its value (else ``train``).
+    Fractions: states are stratified by their cell (label, then the damage fields drawn by
+    ``choice``): states sorted by cell, shuffled within it (seeded by
+    ``SeedSequence(seed, spawn_key=(2**32 − 1,))``), and dealt in turn to the split furthest
+    below its share, so every cell is split in proportion; sites are shuffled and dealt alike.
+    Then each split must hold at least ``min_states_per_class`` states of every label present,
+    else the recipe is refused with the counts."""
+    rule = recipe.splits
+    group = rule.get("group", "state")
+    names = [k for k in rule if k not in SPLIT_KEYS]
+    key_of = (lambda t: t.site_id) if group == "site" else (lambda t: t.state_id)
+    groups: dict[int, list[Task]] = {}
+    for t in tasks:
+        groups.setdefault(key_of(t), []).append(t)
+    split_of: dict[int, str] = {}
+    if "hold_out" in rule:
+        for g, members in groups.items():
+            value = _get(members[0].scenario, rule["hold_out"])
+            split_of[g] = next((n for n in names if rule[n][0] <= value <= rule[n][1]), "train")
+    else:
+        rng = np.random.default_rng(np.random.SeedSequence(recipe.seed, spawn_key=(SPLIT_SEED_KEY,)))
+        order = list(groups)
+        rng.shuffle(order)
+        if group == "state":
+            order.sort(key=lambda g: repr(groups[g][0].cell))          # stable: shuffled within a cell
+        counts = dict.fromkeys(names, 0)
+        for i, g in enumerate(order):
+            behind = {n: (i + 1) * rule[n] - counts[n] for n in names}
+            name = max(names, key=lambda n: behind[n])
+            split_of[g] = name
+            counts[name] += 1
+    out = [dataclasses.replace(t, splits=(split_of[key_of(t)],) * len(t.crossing_ids)) for t in tasks]
+    _check_class_minimum(recipe, out, names)
+    return out
+
+
+def state_counts(tasks: list[Task]) -> dict[str, dict[str, int]]:
+    """{split: {label: number of states}} of planned tasks."""
+    seen, out = set(), {}
+    for t in tasks:
+        if t.state_id not in seen:
+            seen.add(t.state_id)
+            by = out.setdefault(t.splits[0], {})
+            by[t.cell[0]] = by.get(t.cell[0], 0) + 1
+    return out
+
+
+def _check_class_minimum(recipe: Recipe, tasks: list[Task], names: list[str]) -> None:
+    need = recipe.splits.get("min_states_per_class", 1)
+    counts = state_counts(tasks)
+    labels = sorted({t.cell[0] for t in tasks})
+    short = [(n, lab, counts.get(n, {}).get(lab, 0)) for n in names for lab in labels
+             if counts.get(n, {}).get(lab, 0) < need]
+    if short:
+        table = "; ".join(f"{n}: " + ", ".join(f"{lab} {counts.get(n, {}).get(lab, 0)}" for lab in labels)
+                          for n in names)
+        raise ScenarioError(
+            f"recipe.splits: got states per split and label {table}; allowed: at least "
+            f"min_states_per_class = {need} of each label in every split (short: "
+            f"{', '.join(f'{n} {lab} {c}' for n, lab, c in short)}). Draw more states (sites, "
+            f"states_per_site), change the "
+            f"fractions or lower min_states_per_class.")
 
 
 # Cost model of a solve on one core (measured with tests/benchmarks/bench_campaign.py on the
@@ -300,7 +496,7 @@ def validate(recipe: Recipe, tasks: list[Task]) -> dict:
     from .solver.newmark import time_grid
 
     samples = 0
-    cpu_s = SECONDS_PER_STATE * -(-len(tasks) // recipe.trains_per_state)
+    cpu_s = SECONDS_PER_STATE * len({t.state_id for t in tasks})
     n_samples: dict[str, int] = {}
     for t in tasks:
         try:
@@ -356,8 +552,10 @@ def run_task(task: Task, runner=None):
                 write_recording(dataclasses.replace(r, observations=draws[0]), tmp,
                                 recording_id=f"crossing-{task.crossing_ids[0]:05d}")
         labels = r.labels()
-        return [Crossing(cid, split, LiteResult(sc, obs, labels, r.dt_s, r.n_steps, r.contact_lost))
-                for cid, split, obs in zip(task.crossing_ids, task.splits, draws)]
+        lite = [LiteResult(sc, obs, labels, r.dt_s, r.n_steps, r.contact_lost) for obs in draws]
+        return [Crossing(cid, split, res, site_id=task.site_id, state_id=task.state_id, solve_id=task.solve,
+                         realisation=k, spawn_key=task.spawn_key)
+                for k, (cid, split, res) in enumerate(zip(task.crossing_ids, task.splits, lite))]
     except Exception as err:                                   # recorded, not fatal
         return f"{type(err).__name__}: {err}"
 
@@ -378,8 +576,8 @@ def part_name(chunk: list[Task]) -> str:
 def run_tasks(tasks: list[Task], output: PartOutput | None = None) -> list:
     """`run_task` for consecutive tasks in one worker, sharing one `CrossingRunner`.
 
-    With ``output``, the worker writes the rows itself (``parts/signals-NNNNNN.parquet`` and
-    ``parts/labels-NNNNNN.parquet``, NNNNNN = the first solve) and returns only each task's
+    With ``output``, the worker writes the rows itself (`part_path`: ``signals`` and ``labels``
+    parts named by NNNNNN = the first solve) and returns only each task's
     error string or None, so no signals travel back to the scheduler."""
     from .simulation import CrossingRunner
 
@@ -393,17 +591,17 @@ def run_tasks(tasks: list[Task], output: PartOutput | None = None) -> list:
         specs = done[0].result.scenario.sensors
         labels = crossings_table(done)
         _write(signals_table(done, specs, output.n_samples, labels), store,
-               f"parts/signals-{name}.parquet", output.card, _lists(specs))
-        _write(labels, store, f"parts/labels-{name}.parquet", output.card)
+               part_path("signals", name), output.card, _lists(specs))
+        _write(labels, store, part_path("labels", name), output.card)
     return [o if isinstance(o, str) else None for o in outs]
 
 
 def _chunks(recipe: Recipe, shard: list[Task]) -> list[list[Task]]:
-    """Work units of a shard: whole bridge states (or 4 solves), aligned to the state grid."""
-    per = recipe.trains_per_state if recipe.trains_per_state > 1 else 4
+    """Work units of a shard: whole states (or 4 solves when a state has one pass)."""
+    unit = (lambda t: t.state_id) if recipe.passes_per_state > 1 else (lambda t: t.solve // 4)
     out: list[list[Task]] = []
     for t in shard:
-        if out and t.solve // per == out[-1][0].solve // per:
+        if out and unit(t) == unit(out[-1][0]):
             out[-1].append(t)
         else:
             out.append([t])
@@ -438,7 +636,15 @@ def _gather(results):
         yield r.result() if hasattr(r, "result") and callable(r.result) else r
 
 
-MANIFEST = "manifest.parquet"
+CAMPAIGN_DIR = ".campaign"     # campaign state, out of the dataset's way (see `part_path`)
+MANIFEST = f"{CAMPAIGN_DIR}/manifest.pq"
+
+
+def part_path(kind: str, name: str) -> str:
+    """A worker's part (``kind`` = ``signals`` or ``labels``): Parquet files under the campaign
+    folder with the suffix ``.pq``, so that ``**/*.parquet`` globs over a dataset see only the
+    dataset's own files (pathlib and polars globs enter dot-folders)."""
+    return f"{CAMPAIGN_DIR}/parts/{kind}-{name}.pq"
 
 
 def _read_manifest(store: Store) -> dict[int, dict]:
@@ -493,7 +699,8 @@ def generate(recipe: Recipe, root, *, workers: int = 1, scheduler: str | None = 
         claim(store, fp, restart=restart, command="ttbsense generate RECIPE --out DIR")
         manifest = _read_manifest(store)
         shards = [tasks[i:i + recipe.shard_size] for i in range(0, len(tasks), recipe.shard_size)]
-        specs = Scenario.from_dict(tasks[0].scenario).sensors
+        first = Scenario.from_dict(tasks[0].scenario)
+        specs = first.sensors
         n_samples = info["n_samples"]
         output = PartOutput(store.spec, dataset_card(recipe.name, [], specs, n_samples, {}, recipe.description),
                             n_samples)
@@ -507,7 +714,7 @@ def generate(recipe: Recipe, root, *, workers: int = 1, scheduler: str | None = 
             chunks = _chunks(recipe, shard)
             errors = _gather(mapper(functools.partial(run_tasks, output=output), chunks))
             for chunk, errs in zip(chunks, errors):
-                if any(e is None for e in errs) and not store.exists(f"parts/signals-{part_name(chunk)}.parquet"):
+                if any(e is None for e in errs) and not store.exists(part_path("signals", part_name(chunk))):
                     errs = ["part file missing after the worker wrote it: is the output filesystem "
                             "shared with the workers? (an in-memory filesystem needs workers = 1)"] * len(chunk)
                 for task, err in zip(chunk, errs):
@@ -519,7 +726,7 @@ def generate(recipe: Recipe, root, *, workers: int = 1, scheduler: str | None = 
                         log.warning("crossing %d failed: %s", task.solve, err)
                     bar.update(1)
             _write_manifest(store, manifest)
-        summary = _finish(recipe, store, specs, n_samples, {t.solve: manifest[t.solve] for t in tasks},
+        summary = _finish(recipe, store, first, n_samples, {t.solve: manifest[t.solve] for t in tasks},
                           time.perf_counter() - start)
         write_marker(store, fp, True, solves=summary["solves"], failed=summary["failed"])
     finally:
@@ -538,7 +745,7 @@ def _complete(store: Store, manifest: dict, shard: list[Task], name: str) -> boo
     if any(r is None or r.get("shard") != name or (r["status"] == "done" and not r.get("part"))
            for r in rows):
         return False
-    return all(store.readable_parquet(f"parts/{kind}-{p}.parquet") for kind in ("signals", "labels")
+    return all(store.readable_parquet(part_path(kind, p)) for kind in ("signals", "labels")
                for p in {r["part"] for r in rows if r["status"] == "done"})
 
 
@@ -546,11 +753,12 @@ def _lists(specs) -> list[str]:
     return [c for s in specs for c in (s.id, f"{s.id}_clean")]
 
 
-def _finish(recipe: Recipe, store: Store, specs, n_samples, manifest, seconds: float) -> dict:
+def _finish(recipe: Recipe, store: Store, scenario: Scenario, n_samples, manifest, seconds: float) -> dict:
     """Regroup the finished parts into data/{split}-… shards and write the metadata files.
 
     Streams part by part (in solve order, so each split stays in crossing order): memory holds
     one part and at most one output file's rows per split, whatever the campaign's size."""
+    specs = scenario.sensors
     done = [m for m in manifest.values() if m["status"] == "done"]
     owned: dict[str, list[int]] = {}                   # part -> the crossings the manifest gives it
     for m in done:
@@ -560,7 +768,10 @@ def _finish(recipe: Recipe, store: Store, specs, n_samples, manifest, seconds: f
     for m in done:
         counts[m["split"]] = counts.get(m["split"], 0) + len(json.loads(m["crossings"]))
     counts = dict(sorted(counts.items()))
-    card = dataset_card(recipe.name, [], specs, n_samples, counts, recipe.description)
+    labels = pa.concat_tables([_owned(store.read_table(part_path("labels", p)), owned[p]) for p in parts],
+                              promote_options="permissive").sort_by("crossing_id") if parts else None
+    card = dataset_card(recipe.name, [], specs, n_samples, counts, recipe.description,
+                        states=split_label_states(labels) if labels is not None else {})
     rows_per_file = max(recipe.shard_size * recipe.noise_realisations, 1)
     n_files = {k: -(-v // rows_per_file) for k, v in counts.items()}
     pending: dict[str, list] = {k: [] for k in counts}
@@ -576,7 +787,7 @@ def _finish(recipe: Recipe, store: Store, specs, n_samples, manifest, seconds: f
         pending[split] = [rows] if rows is not None and rows.num_rows else []
 
     for part in parts:
-        table = _owned(store.read_table(f"parts/signals-{part}.parquet"), owned[part])
+        table = _owned(store.read_table(part_path("signals", part)), owned[part])
         for split in counts:
             rows = table.filter(pa.compute.equal(table["split"], split))
             if rows.num_rows:
@@ -587,10 +798,8 @@ def _finish(recipe: Recipe, store: Store, specs, n_samples, manifest, seconds: f
     current = {f"data/{k}-{i:05d}-of-{n_files[k]:05d}.parquet" for k in counts for i in range(n_files[k])}
     for stale in set(store.list("data")) - current:            # from an earlier layout
         store.delete(stale)
-    if parts:
-        labels = pa.concat_tables([_owned(store.read_table(f"parts/labels-{p}.parquet"), owned[p])
-                                   for p in parts], promote_options="permissive").sort_by("crossing_id")
-        write_metadata(store, labels, specs, n_samples, card)
+    if labels is not None:
+        write_metadata(store, labels, specs, n_samples, card, scenario)
     failed = [m for m in manifest.values() if m["status"] == "failed"]
     return {"recipe": recipe.name, "solves": len(manifest), "failed": len(failed),
             "splits": counts, "seconds": seconds}

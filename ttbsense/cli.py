@@ -99,10 +99,30 @@ def _inspect(args) -> int:
             for v in c[col].to_pylist():
                 counts[v] = counts.get(v, 0) + 1
             print(f"{col}: {dict(sorted(counts.items(), key=lambda kv: str(kv[0])))}")
+    if "state_id" in c.column_names:
+        print(split_table(c))
     if incomplete is not None:
         print(f"ttbsense: warning: {incomplete}", file=sys.stderr)
         return 1
     return 0
+
+
+def split_table(crossings) -> str:
+    """split × label table of states, crossings and sites of a crossings table."""
+    from .writers.parquet import label_order, split_label_states
+
+    states = split_label_states(crossings)
+    labels = label_order(states)
+    sites: dict[str, set] = {}
+    for split, site in zip(crossings["split"].to_pylist(), crossings["site_id"].to_pylist()):
+        sites.setdefault(split, set()).add(site)
+    rows = [["split", *(f"{lab} states" for lab in labels), *(f"{lab} crossings" for lab in labels), "sites"]]
+    for split, by in states.items():
+        rows.append([split, *(str(by.get(lab, {}).get("states", 0)) for lab in labels),
+                     *(str(by.get(lab, {}).get("crossings", 0)) for lab in labels), str(len(sites[split]))])
+    width = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    return "\n".join("  ".join(cell.rjust(w) if i else cell.ljust(w) for i, (cell, w) in enumerate(zip(r, width)))
+                     for r in rows)
 
 
 def _view(args) -> int:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from typing import NamedTuple
 
 import numpy as np
 import pyarrow as pa
@@ -12,6 +13,24 @@ from .errors import ScenarioError, unknown_name
 from .ownership import check_complete
 from .storage import Store
 from .writers.parquet import CARD_KEY
+
+
+class Trimmed(NamedTuple):
+    """One sensor's records without padding: per crossing its samples and their times [s]."""
+
+    crossing_id: np.ndarray
+    t: list[np.ndarray]
+    values: list[np.ndarray]
+
+
+def _rows(column: pa.Array, counts: np.ndarray) -> list[np.ndarray]:
+    """The valid samples of each row of a list (or padded fixed-size list) column."""
+    flat = column.flatten().to_numpy(zero_copy_only=False)
+    if pa.types.is_fixed_size_list(column.type):
+        width = column.type.list_size
+        return [flat[i * width:i * width + k] for i, k in enumerate(counts)]
+    offsets = column.offsets.to_numpy() - column.offsets[0].as_py()
+    return [flat[a:b] for a, b in zip(offsets[:-1], offsets[1:])]
 
 
 class Dataset:
@@ -46,16 +65,35 @@ class Dataset:
         return data.to_table(columns=columns, filter=expr).sort_by("crossing_id")
 
     def signals(self, sensors: list[str] | None = None, split: str | None = None, filter=None,
-                clean: bool = False) -> dict[str, np.ndarray]:
-        """{sensor id: (n_crossings, n_samples) float32}, crossings in id order."""
+                clean: bool = False, trim: bool = False) -> dict:
+        """Per sensor, the crossings' records in crossing id order.
+
+        ``trim=False``: {id: (n_crossings, n_samples) float32}, each row NaN after the crossing's
+        own samples. ``trim=True``: {id: `Trimmed`} with per crossing its samples and their times
+        ``t = t0 + k / rate_hz`` (equal lengths), no padding."""
         ids = [str(s) for s in self.sensors()["sensor_id"].to_pylist()]
         for s in sensors or []:
             if s not in ids:
                 raise unknown_name("dataset sensors", s, ids)
-        names = [f"{s}_clean" if clean else s for s in (sensors or ids)]
-        tbl = self.table(split, ["crossing_id", *names], filter)
-        return {s: tbl[n].combine_chunks().flatten().to_numpy().reshape(tbl.num_rows, -1)
-                for s, n in zip(sensors or ids, names)}
+        chosen = sensors or ids
+        names = [f"{s}_clean" if clean else s for s in chosen]
+        extra = [c for s in chosen for c in (f"{s}_t0_s", f"{s}_n_samples", f"{s}_rate_hz")]
+        tbl = self.table(split, ["crossing_id", *names, *extra], filter)
+        widths = dict(zip(ids, self.sensors()["n_samples"].to_pylist()))
+        out = {}
+        for s, n in zip(chosen, names):
+            counts = tbl[f"{s}_n_samples"].to_numpy()
+            values = _rows(tbl[n].combine_chunks(), counts)
+            if not trim:
+                padded = np.full((tbl.num_rows, widths[s]), np.nan, np.float32)
+                for i, v in enumerate(values):
+                    padded[i, :len(v)] = v
+                out[s] = padded
+                continue
+            t0, rate = tbl[f"{s}_t0_s"].to_numpy(), tbl[f"{s}_rate_hz"].to_numpy()
+            out[s] = Trimmed(tbl["crossing_id"].to_numpy(), [t0[i] + np.arange(len(v)) / rate[i]
+                                                             for i, v in enumerate(values)], values)
+        return out
 
     def polars(self, split: str | None = None):
         """A lazy polars frame over the signal shards."""

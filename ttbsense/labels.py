@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from .catalog import axle_layout
 from .damage import AddedMass, Crack, StiffnessLoss, SupportChange
 from .scenario import Scenario
 
@@ -73,4 +74,21 @@ def labels(scenario: Scenario, irregularity_seed: int | None = None) -> dict:
         "bridge": scenario.bridge.name,
         "bridge_length_m": float(scenario.bridge.length_m),
         "track": scenario.track_name or ("none" if scenario.track is None else "custom"),
+    }
+
+
+def crossing_geometry(scenario: Scenario, layout) -> dict:
+    """Where and when the train meets the bridge, in track coordinates (x from the left end of
+    the rail, in the direction of travel): the bridge's start and end, each axle's position at
+    t = 0 (x₀ = leading axle start − axle offset) and the times it enters and leaves the
+    bridge, t = (x_bridge − x₀)/v (axles in running order)."""
+    _, offsets = axle_layout(scenario.vehicles)
+    x0 = layout.train_start_m - np.concatenate(offsets)
+    v = scenario.speed_m_s
+    return {
+        "bridge_start_m": float(layout.bridge_start_m),
+        "bridge_end_m": float(layout.bridge_end_m),
+        "axle_x0_m": [float(x) for x in x0],
+        "axle_enter_bridge_s": [float(t) for t in (layout.bridge_start_m - x0) / v],
+        "axle_leave_bridge_s": [float(t) for t in (layout.bridge_end_m - x0) / v],
     }

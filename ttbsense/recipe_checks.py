@@ -18,6 +18,7 @@ from .errors import file_name, require, unknown_name
 MAX_SOLVES = 200_000
 DISTRIBUTIONS = ("uniform", "normal", "loguniform", "integers", "choice", "grid")
 MIN_NORMAL_MASS = 1e-4     # a truncated normal with less probability in [min, max] is refused
+SPLIT_OPTIONS = ("group", "min_states_per_class")   # [splits] keys that are not splits
 
 
 def is_number(v) -> bool:
@@ -59,10 +60,10 @@ def check_distribution(field: str, spec, sampling: str) -> None:
         return                                                # a plain table value
     require(len(kinds) == 1, field, spec, f"exactly one of {', '.join(DISTRIBUTIONS)}")
     kind = kinds[0]
-    bad = [k for k in spec if k not in {kind, "min", "max", "weights"}]
+    bad = [k for k in spec if k not in {kind, "min", "max", "weights", "level"}]
     if bad:
-        raise unknown_name(field, str(bad[0]), [kind, *(("min", "max") if kind == "normal" else
-                                                        ("weights",) if kind == "choice" else ())])
+        raise unknown_name(field, str(bad[0]), [kind, "level", *(("min", "max") if kind == "normal" else
+                                                                 ("weights",) if kind == "choice" else ())])
     require(kind == "normal" or not ({"min", "max"} & set(spec)), f"{field}.min", spec,
             "min/max only with normal (uniform bounds are the range)")
     require(kind == "choice" or "weights" not in spec, f"{field}.weights", spec.get("weights"), "weights only with choice")
@@ -113,6 +114,7 @@ def check_splits(splits, parameters: dict, base: dict) -> None:
     """Fractions in [0, 1] summing to 1, or a hold-out rule on a known key with [low, high] ranges."""
     require(isinstance(splits, dict) and splits, "recipe.splits", splits,
             "a non-empty table of fractions (train = 0.8, …) or a hold_out rule")
+    splits = {k: v for k, v in splits.items() if k not in SPLIT_OPTIONS}
     if "hold_out" in splits:
         key = splits["hold_out"]
         require(isinstance(key, str), "recipe.splits.hold_out", key, "a dotted scenario key")
@@ -148,10 +150,14 @@ def check_recipe(data: dict, base: dict) -> None:
     require(isinstance(data.get("description", ""), str), "recipe.description", data.get("description"), "a string")
     sampling = data.get("sampling", "random")
     check_count("recipe.crossings", data.get("crossings", 1), 1, MAX_SOLVES)
+    for key in ("sites", "states_per_site", "passes_per_state"):
+        check_count(f"recipe.{key}", data.get(key, 1), 1, MAX_SOLVES)
+    passes = math.prod(data.get(k, 1) for k in ("sites", "states_per_site", "passes_per_state"))
+    require(passes <= MAX_SOLVES, "recipe.sites", f"{passes} passes (sites × states_per_site × "
+            "passes_per_state)", f"at most {MAX_SOLVES} solves per recipe")
     check_count("recipe.seed", data.get("seed", 0), 0)
     check_count("recipe.noise_realisations", data.get("noise_realisations", 1), 1, 1000)
     check_count("recipe.shard_size", data.get("shard_size", 100), 1)
-    check_count("recipe.trains_per_state", data.get("trains_per_state", 1), 1)
     params = data.get("parameters", {})
     require(isinstance(params, dict), "recipe.parameters", params, "a table of dotted scenario keys")
     for key, spec in params.items():

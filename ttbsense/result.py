@@ -156,9 +156,10 @@ class Result:
 
     def labels(self) -> dict:
         """The crossing's flat label record (ttbsense.labels), with the seed actually drawn."""
-        from .labels import labels
+        from .labels import crossing_geometry, labels
 
-        return labels(self.scenario, self.irregularity_seed)
+        return {**labels(self.scenario, self.irregularity_seed),
+                **crossing_geometry(self.scenario, self.infrastructure.layout)}
 
     def model_frequencies_hz(self, count: int = 3) -> np.ndarray:
         """Lowest natural frequencies of the whole track + bridge model (no vehicles)."""

@@ -1,9 +1,10 @@
 """Worked example (d): generate a small labelled dataset and load it.
 
-Runs the recipe ``datasets/smoke.toml`` (6 solves of a 12 m bridge, healthy or with a 20 % EI
-loss, drive-by and bridge sensors, 2 noise draws each: 12 crossings) into ``OUT/smoke``, then
-loads it three ways: with polars (lazy scan of the signal shards), with ttbsense's own reader and,
-if it is installed, with Hugging Face ``datasets``.
+Runs the recipe ``datasets/smoke.toml`` (one 12 m bridge site under 6 states, healthy or with a
+10-30 % EI loss, one train pass each, drive-by and bridge sensors, 2 noise draws per pass: 12
+crossings) into ``OUT/smoke``, then loads it three ways: with polars (lazy scan of the signal
+shards), with ttbsense's own reader (padded arrays, or trimmed records with their time vectors)
+and, if it is installed, with Hugging Face ``datasets``.
 
     python scenarios/examples/smoke_dataset.py out/example_d [--fast]
 
@@ -34,19 +35,23 @@ def run(out: Path, fast: bool = False) -> dict:
                      recordings=0 if fast else 2)
     print(f"generated {stats['splits']} crossings from {stats['solves']} solves into {root}")
 
-    # polars: one row per crossing, labels beside fixed-size float32 arrays
+    # polars: one row per crossing, labels beside float32 lists of each crossing's own samples
     frame = pl.scan_parquet(str(root / "data" / "*.parquet"))
-    damaged = frame.filter(pl.col("damaged")).select("crossing_id", "damage_location_m",
+    damaged = frame.filter(pl.col("damaged")).select("crossing_id", "state_id", "damage_location_m",
                                                      "damage_severity", "strain_L2").collect()
-    strain = np.stack(damaged["strain_L2"].to_list()) if damaged.height else np.zeros((0, 0))
-    print(f"polars: {damaged.height} damaged crossings, strain_L2 {strain.shape} [m/m]")
+    peaks = damaged.select(pl.col("strain_L2").list.min()).to_series().to_list()   # no padding to skip
+    print(f"polars: {damaged.height} damaged crossings of states {sorted(set(damaged['state_id']))}, "
+          f"strain_L2 minima {np.round(np.array(peaks) * 1e6, 1).tolist()} µε")
     everything = frame.collect()
 
     # ttbsense's reader: labels, sensor table and signals as numpy arrays
     ds = open_dataset(root)
-    signals = ds.signals(["bridge_acc_L2", "axle_box_acc_w1"], split="train")
+    signals = ds.signals(["bridge_acc_L2", "axle_box_acc_w1"], split="train")     # NaN-padded
     print("ttbsense: " + ", ".join(f"{k} {v.shape}" for k, v in signals.items())
           + f"; sensors {ds.sensors()['sensor_id'].to_pylist()}")
+    trimmed = ds.signals(["strain_L2"], split="test", trim=True)["strain_L2"]    # per crossing t, values
+    for cid, t, v in zip(trimmed.crossing_id, trimmed.t, trimmed.values):
+        print(f"  crossing {cid}: {len(v)} samples from t = {t[0]:.3f} to {t[-1]:.3f} s")
 
     # Hugging Face datasets (optional): the splits from the file names, the card's configs
     hf = None
@@ -61,7 +66,7 @@ def run(out: Path, fast: bool = False) -> dict:
     else:
         print("datasets: not installed (pip install datasets)")
     return {"root": root, "stats": stats, "frame": everything, "damaged": damaged,
-            "signals": signals, "hf": hf}
+            "signals": signals, "trimmed": trimmed, "hf": hf}
 
 
 if __name__ == "__main__":

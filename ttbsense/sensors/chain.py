@@ -68,11 +68,11 @@ def _response(spec: SensorSpec, solver_rate_hz: float) -> tuple:
     return (low, spec.highpass_hz) if (low is not None or spec.highpass_hz is not None) else ()
 
 
-def _same_response(members, banded_row, specs, solver_rate_hz) -> list[list[int]]:
+def _same_response(members, specs, solver_rate_hz) -> list[list[int]]:
     """The sensors of ``members`` with a response, grouped by equal filters."""
     groups: dict[tuple, list[int]] = {}
     for j in members:
-        if j in banded_row:
+        if _response(specs[j], solver_rate_hz):
             groups.setdefault(_response(specs[j], solver_rate_hz), []).append(j)
     return list(groups.values())
 
@@ -184,7 +184,10 @@ def measure_realisations(specs, t_s: np.ndarray, cleans, seeds) -> list[tuple[Ob
 
     The deterministic part (sensor response, anti-alias filter, resampling) runs once: sensors
     with the same rate share one anti-alias pass and one spline over all their signals; only
-    clock jitter, noise, drift and digitisation are drawn per seed.
+    clock jitter, noise, drift and digitisation are drawn per seed. ``clean`` is what a perfect
+    sensor with the same band records: the same response, anti-alias filter and resampling at
+    the nominal times, without clock errors, gain, bias, noise, drift, clipping, quantisation
+    or dropouts.
     """
     solver_rate = 1.0 / (t_s[1] - t_s[0])
     out = [[None] * len(specs) for _ in seeds]
@@ -196,22 +199,13 @@ def measure_realisations(specs, t_s: np.ndarray, cleans, seeds) -> list[tuple[Ob
                 f"{solver_rate:.6g} Hz (raise solver.max_frequency_hz to sample faster)")
         rates.setdefault(spec.rate_hz, []).append(j)
     for rate, members in rates.items():
-        rows, banded_row = [], {}
-        for j in members:
-            rows.append(np.asarray(cleans[j], float))
-            if _response(specs[j], solver_rate):
-                banded_row[j] = len(rows)
-                rows.append(None)
-        for group in _same_response(members, banded_row, specs, solver_rate):   # filtered together
-            banded = band_limit(np.vstack([rows[banded_row[j] - 1] for j in group]), solver_rate,
-                                specs[group[0]])
+        row = {j: r for r, j in enumerate(members)}
+        rows = [np.asarray(cleans[j], float) for j in members]
+        for group in _same_response(members, specs, solver_rate):       # filtered together
+            banded = band_limit(np.vstack([rows[row[j]] for j in group]), solver_rate, specs[group[0]])
             for j, b in zip(group, banded):
-                rows[banded_row[j]] = b
+                rows[row[j]] = b
         spline = resample(t_s, np.vstack(rows), anti_alias_filter(round(solver_rate, 6), rate))
-        clean_row, k = {}, 0
-        for j in members:
-            clean_row[j] = k
-            k += 2 if j in banded_row else 1
         sampled = {}                                  # spline values at each nominal time grid
         for r, seed in enumerate(seeds):
             for j in members:
@@ -220,10 +214,8 @@ def measure_realisations(specs, t_s: np.ndarray, cleans, seeds) -> list[tuple[Ob
                 nominal, actual = _sample_times(spec, t_s, rng)
                 if len(nominal) not in sampled:
                     sampled[len(nominal)] = spline(nominal, rate)
-                values = sampled[len(nominal)]
-                ideal = values[:, clean_row[j]]
-                col = banded_row.get(j, clean_row[j])
-                raw = values[:, col] if actual is None else spline(actual)[:, col]
+                ideal = sampled[len(nominal)][:, row[j]]          # a perfect sensor of this band
+                raw = ideal if actual is None else spline(actual)[:, row[j]]
                 out[r][j] = Observation(spec, nominal, ideal, digitise(add_noise(raw, spec, rng), spec, rng),
                                         seed)
     return [tuple(o) for o in out]

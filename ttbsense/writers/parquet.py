@@ -1,11 +1,13 @@
-"""Parquet datasets: one row per crossing, labels beside fixed-size float32 sensor arrays.
+"""Parquet datasets: one row per crossing, labels beside variable-length float32 sensor lists.
 
 Layout of a dataset directory (the layout ML tools read without glue):
 
-- ``data/{split}-{i:05d}-of-{n:05d}.parquet``: per crossing the key labels and, per sensor,
-  ``{id}`` (noisy) and ``{id}_clean`` as ``FixedSizeList<float32, n>`` (NaN after the crossing's
-  own ``{id}_n_samples`` when crossings differ in length), the first sample time ``{id}_t0_s``;
-  zstd, byte-stream-split floats, small row groups for random access;
+- ``data/{split}-{i:05d}-of-{n:05d}.parquet``: per crossing its site, state, solve and noise
+  realisation, the key labels, the bridge's start and end in track coordinates and each axle's
+  bridge entry and exit times, and per sensor ``{id}`` (noisy) and ``{id}_clean`` as
+  ``list<float32>`` holding exactly the crossing's samples (no padding, so aggregates such as
+  DuckDB's ``list_max`` are right), ``{id}_t0_s``, ``{id}_n_samples``, ``{id}_rate_hz`` and
+  ``{id}_x_track_m``; zstd, byte-stream-split floats, small row groups for random access;
 - ``crossings.parquet``: every label, seeds, scenario hash, the scenario as TOML and JSON,
   solver settings and the ttbsense version;
 - ``sensors.parquet``: id, kind, family, unit, rate, samples, preset, location, Rerun entity path;
@@ -40,11 +42,23 @@ ROWS_PER_GROUP = 10
 
 @dataclass(frozen=True, eq=False)
 class Crossing:
-    """One crossing to write: its id, split and result (with observations)."""
+    """One crossing to write: its id, split and result (with observations), and where it sits
+    in its campaign: site, state, solve and noise realisation (a lone crossing: site 0, its own
+    state and solve), and the spawn key of its seeds (``SeedSequence(recipe seed, spawn_key)``)."""
 
     crossing_id: int
     split: str
     result: object
+    site_id: int = 0
+    state_id: int | None = None
+    solve_id: int | None = None
+    realisation: int = 0
+    spawn_key: tuple[int, ...] = ()
+
+    def levels(self) -> dict:
+        own = self.crossing_id
+        return {"site_id": self.site_id, "state_id": own if self.state_id is None else self.state_id,
+                "solve_id": own if self.solve_id is None else self.solve_id, "realisation": self.realisation}
 
 
 def _jsonable(v):
@@ -72,22 +86,29 @@ SENSORS_SCHEMA = pa.schema([
     ("sensor_id", pa.string()), ("kind", pa.string()), ("family", pa.string()), ("unit", pa.string()),
     ("direction", pa.string()), ("rate_hz", pa.float64()), ("n_samples", pa.int64()),
     ("preset", pa.string()), ("vehicle", pa.int64()), ("wheel", pa.int64()),
-    ("position_m", pa.float64()), ("x_m", pa.float64()), ("sleeper_from_bridge", pa.int64()),
-    ("y_m", pa.float64()), ("noise_density", pa.float64()), ("range", pa.float64()),
+    ("position_m", pa.float64()), ("bogie", pa.int64()), ("carrier", pa.string()), ("x_m", pa.float64()),
+    ("sleeper_from_bridge", pa.int64()), ("x_bridge_m", pa.float64()), ("y_m", pa.float64()), ("noise_density", pa.float64()), ("range", pa.float64()),
     ("bits", pa.int64()), ("source", pa.string()), ("rerun_entity_path", pa.string())])
 
 
-def sensors_table(specs, n_samples: dict[str, int]) -> pa.Table:
-    """One row per channel, typed by `SENSORS_SCHEMA` (also when there is none)."""
+def sensors_table(specs, n_samples: dict[str, int], scenario=None) -> pa.Table:
+    """One row per channel, typed by `SENSORS_SCHEMA` (also when there is none); ``scenario``:
+    one of the dataset's, for the bridge-local x of sleeper sensors."""
     rows = []
     for s in specs:
+        carrier = ("bridge" if s.where == "bridge" else s.where if s.where in ("rail", "sleeper")
+                   else f"vehicle {s.vehicle} wheel {s.wheel}" if s.where == "wheel"
+                   else f"vehicle {s.vehicle} bogie {s.bogie}" if s.kind == "bogie_accelerometer"
+                   else f"vehicle {s.vehicle} body")
         rows.append({
             "sensor_id": s.id, "kind": s.kind, "family": s.family, "unit": s.unit, "direction": "vertical",
             "rate_hz": float(s.rate_hz), "n_samples": int(n_samples[s.id]), "preset": s.preset or "",
             "vehicle": s.vehicle if s.where in ("vehicle", "wheel") else None,
             "wheel": s.wheel if s.where == "wheel" else None,
             "position_m": s.position_m if s.where == "vehicle" else None,
-            "x_m": s.x_m, "sleeper_from_bridge": s.sleeper_from_bridge, "y_m": s.y_m,
+            "bogie": s.bogie if s.kind == "bogie_accelerometer" else None, "carrier": carrier,
+            "x_m": s.x_m, "sleeper_from_bridge": s.sleeper_from_bridge,
+            "x_bridge_m": sensor_x_bridge_m(s, scenario) if scenario is not None else None, "y_m": s.y_m,
             "noise_density": s.noise_density, "range": s.range if math.isfinite(s.range) else None,
             "bits": s.bits, "source": s.source, "rerun_entity_path": entity_path(s),
         })
@@ -107,7 +128,8 @@ def crossings_table(crossings: list[Crossing]) -> pa.Table:
                                       "solver_json": json.dumps(dataclasses.asdict(sc.solver))})
         obs_seed = r.observations[0].seed if r.scenario.sensors else None
         rows.append({
-            "crossing_id": c.crossing_id, "split": c.split,
+            "crossing_id": c.crossing_id, "split": c.split, **c.levels(),
+            "spawn_key": [int(k) for k in c.spawn_key],
             **r.labels(),
             "sensor_seed": obs_seed, **described[id(sc)][1], "dt_s": r.dt_s,
             "n_steps": r.n_steps, "contact_lost": r.contact_lost, "ttbsense_version": __version__,
@@ -120,39 +142,55 @@ def _settle_types(tbl: pa.Table) -> pa.Table:
     for i, field in enumerate(tbl.schema):
         if pa.types.is_null(field.type):
             name = field.name
-            kind = pa.int64() if name.endswith("seed") else pa.string() if name.endswith(("_json", "_toml")) \
+            kind = pa.int64() if name.endswith("seed") else pa.list_(pa.int64()) if name == "spawn_key" else pa.string() if name.endswith(("_json", "_toml")) \
                 else pa.float64()
             tbl = tbl.set_column(i, name, tbl.column(i).cast(kind))
     return tbl
 
 
-KEY_LABELS = ["crossing_id", "split", "damaged", "damage_type", "damage_location_m", "damage_severity",
-              "hanging_sleeper_count", "speed_km_h", "temperature_C", "vehicle_set"]
+KEY_LABELS = ["crossing_id", "split", "site_id", "state_id", "solve_id", "realisation", "damaged",
+              "damage_type", "damage_location_m", "damage_severity", "hanging_sleeper_count", "speed_km_h",
+              "temperature_C", "vehicle_set", "bridge_start_m", "bridge_end_m", "axle_enter_bridge_s",
+              "axle_leave_bridge_s"]
 
 
-def signals_table(crossings: list[Crossing], specs, n_samples: dict[str, int],
-                  labels: pa.Table) -> pa.Table:
-    """Key labels and one FixedSizeList<float32> column per sensor channel (noisy, clean)."""
+def signals_table(crossings: list[Crossing], specs, n_samples: dict[str, int] | None = None,
+                  labels: pa.Table | None = None) -> pa.Table:
+    """Key labels and per sensor channel (noisy, clean) a variable-length ``list<float32>``
+    column holding exactly the crossing's samples (no padding, so SQL and dataframe aggregates
+    over a list see only real samples), the first sample time, the sample count, the rate and,
+    for sensors fixed to the bridge, rail or a sleeper, the track coordinate
+    (`sensor_x_bridge_m` + the crossing's bridge start)."""
+    labels = crossings_table(crossings) if labels is None else labels
     ids = pa.array([c.crossing_id for c in crossings])
     rows = pa.compute.index_in(ids, labels["crossing_id"])
     tbl = labels.take(rows).select(KEY_LABELS)
+    starts = tbl["bridge_start_m"].to_numpy()
     for s in specs:
-        n = n_samples[s.id]
-        noisy = np.full((len(crossings), n), np.nan, np.float32)
-        clean = np.full((len(crossings), n), np.nan, np.float32)
-        t0 = np.zeros(len(crossings))
-        counts = np.zeros(len(crossings), np.int32)
-        for i, c in enumerate(crossings):
-            o = {ob.id: ob for ob in c.result.observations}[s.id]
-            k = min(n, len(o.noisy))
-            noisy[i, :k], clean[i, :k] = o.noisy[:k], o.clean[:k]
-            t0[i], counts[i] = o.t_s[0], k
-        for name, arr in ((s.id, noisy), (f"{s.id}_clean", clean)):
-            field = pa.field(name, pa.list_(pa.float32(), n), metadata={"unit": s.unit, "rate_hz": str(s.rate_hz)})
-            tbl = tbl.append_column(field, pa.FixedSizeListArray.from_arrays(pa.array(arr.reshape(-1)), n))
-        tbl = tbl.append_column(f"{s.id}_t0_s", pa.array(t0))
-        tbl = tbl.append_column(f"{s.id}_n_samples", pa.array(counts))
+        obs = [{ob.id: ob for ob in c.result.observations}[s.id] for c in crossings]
+        counts = np.array([len(o.noisy) for o in obs], np.int64)
+        offsets = pa.array(np.concatenate([[0], np.cumsum(counts)]).astype(np.int32))
+        meta = {"unit": s.unit, "rate_hz": str(s.rate_hz)}
+        for name, values in ((s.id, [o.noisy for o in obs]), (f"{s.id}_clean", [o.clean for o in obs])):
+            flat = np.concatenate(values).astype(np.float32) if obs else np.zeros(0, np.float32)
+            field = pa.field(name, pa.list_(pa.float32()), metadata=meta)
+            tbl = tbl.append_column(field, pa.ListArray.from_arrays(offsets, pa.array(flat)))
+        tbl = tbl.append_column(f"{s.id}_t0_s", pa.array([float(o.t_s[0]) for o in obs], pa.float64()))
+        tbl = tbl.append_column(f"{s.id}_n_samples", pa.array(counts.astype(np.int32)))
+        tbl = tbl.append_column(f"{s.id}_rate_hz", pa.array(np.full(len(obs), float(s.rate_hz))))
+        x = [sensor_x_bridge_m(s, c.result.scenario) for c in crossings]
+        tbl = tbl.append_column(f"{s.id}_x_track_m", pa.array(
+            [None if xi is None else float(b + xi) for b, xi in zip(starts, x)], pa.float64()))
     return tbl
+
+
+def sensor_x_bridge_m(spec, scenario) -> float | None:
+    """Bridge-local x of a sensor fixed to the bridge, rail or a sleeper (None: onboard)."""
+    if spec.where in ("vehicle", "wheel"):
+        return None
+    if spec.where == "sleeper":
+        return float(spec.sleeper_from_bridge * scenario.track.sleeper_spacing_m)
+    return float(spec.x_m)
 
 
 def _write(table: pa.Table, store: Store, rel: str, card: dict, float_lists=()) -> None:
@@ -164,17 +202,52 @@ def _write(table: pa.Table, store: Store, rel: str, card: dict, float_lists=()) 
                        column_encoding={f"{c}.list.element": "BYTE_STREAM_SPLIT" for c in float_lists} or None)
 
 
+def state_label(damaged, hanging_sleeper_count) -> str:
+    """The label a state is stratified and counted by: ``damaged`` (bridge damage or hanging
+    sleepers) or ``healthy``."""
+    return "damaged" if damaged or (hanging_sleeper_count or 0) > 0 else "healthy"
+
+
+def split_label_states(labels: pa.Table) -> dict[str, dict[str, dict[str, int]]]:
+    """{split: {label: {"states": distinct state_ids, "crossings": rows}}} of a crossings table."""
+    out: dict = {}
+    seen = set()
+    cols = [labels[c].to_pylist() for c in ("split", "state_id", "damaged", "hanging_sleeper_count")]
+    for split, state, damaged, hanging in zip(*cols):
+        cell = out.setdefault(split, {}).setdefault(state_label(damaged, hanging), {"states": 0, "crossings": 0})
+        cell["crossings"] += 1
+        if (split, state) not in seen:
+            seen.add((split, state))
+            cell["states"] += 1
+    first = lambda kv: (kv[0] != "healthy", kv[0])                           # noqa: E731
+    return {k: dict(sorted(v.items(), key=first)) for k, v in sorted(out.items())}
+
+
+def label_order(states: dict) -> list[str]:
+    """The labels of a split × label table, ``healthy`` first."""
+    return sorted({lab for by in states.values() for lab in by}, key=lambda lab: (lab != "healthy", lab))
+
+
 def dataset_card(name: str, crossings, specs, n_samples: dict[str, int],
-                 splits: dict[str, int], description: str = "") -> dict:
+                 splits: dict[str, int], description: str = "", states: dict | None = None) -> dict:
     return {
         "name": name, "generator": f"ttbsense {__version__}", "description": description,
-        "splits": splits, "n_crossings": sum(splits.values()),
+        "splits": splits, "n_crossings": sum(splits.values()), "split_label_states": states or {},
         "sensors": [{"id": s.id, "kind": s.kind, "unit": s.unit, "rate_hz": s.rate_hz,
                      "n_samples": n_samples[s.id]} for s in specs],
         "conventions": "SI units; displacement positive up; strain positive in tension; contact "
                        "force positive in compression; time in seconds from the start of the crossing",
         "seeds": "irregularity and sensor noise seeds per crossing in crossings.parquet",
     }
+
+
+def _state_table(states: dict) -> str:
+    """split × label table of state (and crossing) counts, in Markdown."""
+    labels = label_order(states)
+    head = "| split | " + " | ".join(f"{lab} states (crossings)" for lab in labels) + " |"
+    rows = [f"| {split} | " + " | ".join(f"{by.get(lab, {}).get('states', 0)} ({by.get(lab, {}).get('crossings', 0)})"
+                                         for lab in labels) + " |" for split, by in states.items()]
+    return "\n".join([head, "|---|" + "---|" * len(labels), *rows])
 
 
 def _card_markdown(card: dict, splits: dict[str, int]) -> str:
@@ -203,17 +276,31 @@ crossing(s); splits: {', '.join(f'{k} ({v})' for k, v in splits.items())}.
 
 ## Files
 
-- `data/{{split}}-{{i:05d}}-of-{{n:05d}}.parquet`: one row per crossing. Key labels (`crossing_id`,
-  `split`, `damaged`, `damage_type`, `damage_location_m`, `damage_severity`,
-  `hanging_sleeper_count`, `speed_km_h`, `temperature_C`, `vehicle_set`) and per sensor: `{{id}}`
-  (the noisy record, float32 array), `{{id}}_clean` (the same sensor without noise, bias, drift,
-  quantisation or dropouts; anti-aliased and resampled alike), `{{id}}_t0_s` (time of sample 0) and
-  `{{id}}_n_samples` (valid samples; NaN pads the rest). Sample k is at `t0 + k / rate_hz`.
+- `data/{{split}}-{{i:05d}}-of-{{n:05d}}.parquet`: one row per crossing. Where it sits (`site_id`:
+  the bridge with its track, rail profile and sensors; `state_id`: the site under one condition;
+  `solve_id`: one train's pass; `realisation`: its noise draw), key labels (`damaged`,
+  `damage_type`, `damage_location_m`, `damage_severity`, `hanging_sleeper_count`, `speed_km_h`,
+  `temperature_C`, `vehicle_set`), the bridge's start and end in track coordinates and each
+  axle's bridge entry and exit times, and per sensor: `{{id}}` (the noisy record, a float32 list
+  of exactly this crossing's samples), `{{id}}_clean` (what a perfect sensor with the same band
+  records: the same filters and resampling without noise, bias, drift, clipping, quantisation or
+  dropouts), `{{id}}_t0_s`, `{{id}}_n_samples`, `{{id}}_rate_hz` (sample k is at
+  `t0 + k / rate_hz`) and `{{id}}_x_track_m` (fixed sensors' track coordinate; null onboard).
 - `crossings.parquet`: every label of each crossing (damage, hanging sleepers, temperature,
-  speed, vehicles, payload, irregularity and its seed), the sensor seed, the scenario hash and the
-  full scenario as TOML (`scenario_toml`, loadable by `ttbsense run`) and JSON.
-- `sensors.parquet`: sensor id, kind, unit, rate, samples, preset, location, noise level and the
-  Rerun entity path.
+  speed, vehicles, payload, irregularity and its seed), its site, state, solve and seed spawn key,
+  the sensor seed, the scenario hash and the full scenario as TOML (`scenario_toml`, loadable by
+  `ttbsense run`) and JSON.
+- `sensors.parquet`: sensor id, kind, unit, rate, samples, preset, location (bridge-local
+  `x_bridge_m`, or the carrying vehicle, bogie or wheel), noise level and the Rerun entity path.
+- `.campaign/` (datasets from `ttbsense generate`): the campaign's manifest and the workers'
+  parts, kept so that a rerun resumes; Parquet files named `*.pq`, outside `data/` and unseen
+  by `**/*.parquet` globs. Not part of the dataset: delete it to publish.
+
+## Splits
+
+Whole states go to one split (or whole sites); states per split and label:
+
+{_state_table(card.get("split_label_states", {}))}
 
 ## Sensors
 
@@ -223,7 +310,8 @@ crossing(s); splits: {', '.join(f'{k} ({v})' for k, v in splits.items())}.
 
 ## Conventions
 
-{card['conventions']}. {card['seeds']}. Missing samples (dropouts) are NaN.
+{card['conventions']}. {card['seeds']}. Missing samples (dropouts) are NaN; the lists hold no
+padding.
 """
 
 
@@ -250,11 +338,13 @@ def write_shard(root, split: str, index: int, n_files: int, crossings: list[Cros
     return labels
 
 
-def write_metadata(root, labels: pa.Table, specs, n_samples: dict[str, int], card: dict) -> None:
-    """crossings.parquet, sensors.parquet and the README.md dataset card."""
+def write_metadata(root, labels: pa.Table, specs, n_samples: dict[str, int], card: dict,
+                   scenario=None) -> None:
+    """crossings.parquet, sensors.parquet and the README.md dataset card (``scenario``: one of
+    the dataset's, for the sensors' bridge-local positions)."""
     store = Store(root)
     _write(labels.sort_by("crossing_id"), store, "crossings.parquet", card)
-    _write(sensors_table(specs, n_samples), store, "sensors.parquet", card)
+    _write(sensors_table(specs, n_samples, scenario), store, "sensors.parquet", card)
     store.write_text("README.md", _card_markdown(card, card["splits"]))
 
 
@@ -282,14 +372,14 @@ def _write_dataset(store: Store, crossings: list[Crossing], name: str, descripti
     splits: dict[str, list[Crossing]] = {}
     for c in crossings:
         splits.setdefault(c.split, []).append(c)
-    card = dataset_card(name, crossings, specs, n_samples, {k: len(v) for k, v in splits.items()}, description)
-    tables = []
+    labels = crossings_table(crossings)
+    card = dataset_card(name, crossings, specs, n_samples, {k: len(v) for k, v in splits.items()}, description,
+                        states=split_label_states(labels))
     for split, members in splits.items():
         n_files = -(-len(members) // shard_size)
         for i in range(n_files):
-            tables.append(write_shard(store, split, i, n_files, members[i * shard_size:(i + 1) * shard_size],
-                                      n_samples, card))
-    write_metadata(store, pa.concat_tables(tables, promote_options="permissive"), specs, n_samples, card)
+            write_shard(store, split, i, n_files, members[i * shard_size:(i + 1) * shard_size], n_samples, card)
+    write_metadata(store, labels, specs, n_samples, card, crossings[0].result.scenario)
     if fields:
         for c in crossings:
             write_fields(c.result, f"fields/crossing-{c.crossing_id:05d}.parquet", store)
