@@ -102,3 +102,31 @@ def test_an_empty_sensor_table_keeps_its_columns(tmp_path):
     assert pl.read_parquet(tmp_path / "sensors.parquet").columns == SENSORS_SCHEMA.names
     [(n,)] = duckdb.connect().execute(f"select count(*) from '{tmp_path / 'sensors.parquet'}'").fetchall()
     assert n == 0
+
+
+def test_view_checks_its_input_and_offers_the_web_viewer(run, tmp_path, capsys, monkeypatch):
+    import subprocess
+
+    assert main(["view", str(tmp_path / "missing.rrd")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    (tmp_path / "notes.rrd").write_text("not a recording")
+    assert main(["view", str(tmp_path / "notes.rrd")]) == 2
+    assert "is not a Rerun recording" in capsys.readouterr().err
+    assert main(["view", str(tmp_path)]) == 2
+    assert "is a folder" in capsys.readouterr().err
+    rrd = run["out"] / "crack_no_sensors.rrd"
+    calls = []
+    monkeypatch.setattr(subprocess, "call", lambda cmd, **kw: calls.append(cmd) or 0)
+    monkeypatch.setattr("shutil.which", lambda name: "/usr/bin/rerun")
+    monkeypatch.setattr("sys.platform", "linux")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["view", str(rrd)]) == 1 and calls == []
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "no display" in err and "--web" in err
+    assert main(["view", str(rrd), "--web", "--port", "9311", "--grpc-port", "9312"]) == 0
+    assert calls == [["/usr/bin/rerun", "--web-viewer", "--bind", "127.0.0.1", "--web-viewer-port", "9311",
+                      "--port", "9312", str(rrd)]]
+    assert "http://127.0.0.1:9311/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A9312%2Fproxy" in capsys.readouterr().out
+    monkeypatch.setenv("DISPLAY", ":0")
+    assert main(["view", str(rrd)]) == 0 and calls[-1] == ["/usr/bin/rerun", str(rrd)]

@@ -129,10 +129,23 @@ def _view(args) -> int:
     import shutil
     import subprocess
 
+    from .writers.rerun import check_recording, viewer_command
+
+    path = check_recording(args.recording)
     exe = shutil.which("rerun")
     if exe is None:
         raise ScenarioError("view: the rerun viewer is not installed (pip install rerun-sdk)")
-    return subprocess.call([exe, str(args.recording)])
+    headless = sys.platform.startswith("linux") and not (os.environ.get("DISPLAY")
+                                                         or os.environ.get("WAYLAND_DISPLAY"))
+    if headless and not args.web:
+        print(f"ttbsense view: no display here (DISPLAY and WAYLAND_DISPLAY are unset); "
+              f"`ttbsense view {args.recording} --web` serves the web viewer to open in a browser",
+              file=sys.stderr)
+        return 1
+    cmd, url = viewer_command(exe, path, args.web, args.bind, args.port, args.grpc_port)
+    if url:
+        print(f"serving {path} in the Rerun web viewer: open {url} (Ctrl+C stops)", flush=True)
+    return subprocess.call(cmd, env={**os.environ, "RUST_LOG": os.environ.get("RUST_LOG", "warn")})
 
 
 CATALOG_KINDS = ("vehicles", "trains", "tracks", "bridges", "psds", "sensors")
@@ -245,6 +258,12 @@ def main(argv: list[str] | None = None) -> int:
     ins.set_defaults(func=_inspect)
     view = sub.add_parser("view", help="open a recording in the Rerun viewer")
     view.add_argument("recording", help=".rrd file")
+    view.add_argument("--web", action="store_true", help="serve the recording in the web viewer "
+                                                         "(for machines without a display)")
+    view.add_argument("--bind", default="127.0.0.1", help="--web: address to listen on (0.0.0.0: "
+                                                          "every interface)")
+    view.add_argument("--port", type=int, default=9090, help="--web: HTTP port of the viewer")
+    view.add_argument("--grpc-port", type=int, default=9876, help="--web: port the data is served on")
     view.set_defaults(func=_view)
     plot = sub.add_parser("plot", help="run a scenario file and write its figures as PNGs")
     plot.add_argument("scenario", help="scenario TOML file (run first unless only model_sketch "

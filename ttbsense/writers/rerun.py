@@ -103,6 +103,41 @@ def _rerun():
     return rr, rrb
 
 
+RRD_MAGIC = b"RRF"            # every .rrd file starts with it (then the format version)
+
+
+def check_recording(path: str | Path) -> Path:
+    """``path`` if it is an existing Rerun recording (by its first bytes), else a `ScenarioError`
+    saying what it is instead."""
+    from ..errors import ScenarioError
+
+    p = Path(path)
+    if not p.exists():
+        raise ScenarioError(f"view: {str(path)!r} does not exist; allowed: a .rrd recording "
+                            "(`ttbsense run` and `ttbsense generate` write them)")
+    if not p.is_file():
+        raise ScenarioError(f"view: {str(path)!r} is a folder; allowed: a .rrd recording "
+                            "(a dataset's are in its recordings/ folder)")
+    with open(p, "rb") as f:
+        head = f.read(len(RRD_MAGIC))
+    if head != RRD_MAGIC:
+        raise ScenarioError(f"view: {str(path)!r} is not a Rerun recording (it does not start with "
+                            f"{RRD_MAGIC.decode()}); allowed: a .rrd file")
+    return p
+
+
+def viewer_command(exe: str, path: Path, web: bool, bind: str = "127.0.0.1", port: int = 9090,
+                   grpc_port: int = 9876) -> tuple[list[str], str]:
+    """The ``rerun`` command that opens ``path`` natively, or serves it in the web viewer at
+    ``bind:port`` (data over gRPC at ``grpc_port``), and the address to open (web) or ''."""
+    if not web:
+        return [exe, str(path)], ""
+    cmd = [exe, "--web-viewer", "--bind", bind, "--web-viewer-port", str(port), "--port", str(grpc_port),
+           str(path)]
+    host = "localhost" if bind in ("0.0.0.0", "::") else bind
+    return cmd, f"http://{host}:{port}/?url=rerun%2Bhttp%3A%2F%2F{host}%3A{grpc_port}%2Fproxy"
+
+
 def sensor_entity(spec) -> str:
     """Entity path of a sensor: two series, 0 = noisy (as recorded), 1 = clean."""
     from rerun import escape_entity_path_part
