@@ -130,3 +130,26 @@ def test_view_checks_its_input_and_offers_the_web_viewer(run, tmp_path, capsys, 
     assert "http://127.0.0.1:9311/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A9312%2Fproxy" in capsys.readouterr().out
     monkeypatch.setenv("DISPLAY", ":0")
     assert main(["view", str(rrd)]) == 0 and calls[-1] == ["/usr/bin/rerun", str(rrd)]
+
+
+def test_inspect_counts_in_words_and_says_when_there_are_no_sensors(run, tmp_path, capsys):
+    from ttbsense.writers.parquet import Crossing, write_dataset
+
+    write_dataset(tmp_path / "bare", [Crossing(0, "train", run["result"])])   # no observations
+    assert main(["inspect", str(tmp_path / "bare")]) == 0
+    out = capsys.readouterr().out
+    assert ": 1 crossing, splits" in out and "sensors: none (labels only)" in out
+    assert main(["inspect", str(run["out"] / "crack_no_sensors_dataset")]) == 0
+    assert "sensors: section0_disp [m], section0_accel [m/s^2], section0_moment [N·m]" in capsys.readouterr().out
+
+
+def test_help_shows_the_defaults(capsys):
+    with pytest.raises(SystemExit):
+        main(["generate", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "Rerun recordings of the first N solves (default: 2)" in text
+    assert "local processes (default: the CPU count" in text and "(default: None)" not in text
+    with pytest.raises(SystemExit):
+        main(["plot", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "(default: 150)" in text and "(default: figures)" in text and "(default: False)" not in text

@@ -66,6 +66,11 @@ def test_cli_generate_and_inspect(tmp_path, capsys):
     assert main(["generate", str(recipe), "--out", str(tmp_path / "d"), "--workers", "1",
                  "--recordings", "1", "--no-progress"]) == 0
     assert (tmp_path / "d" / "recordings" / "crossing-00000.rrd").is_file()
+    assert "done: 6 solves (0 failed)" in capsys.readouterr().out
+    assert main(["generate", str(recipe), "--out", str(tmp_path / "d"), "--workers", "1",
+                 "--recordings", "1", "--no-progress"]) == 0            # a resume with nothing left
+    out = capsys.readouterr().out
+    assert "nothing left to do: all 6 solves were done before" in out and "solves/s" not in out
     assert main(["inspect", str(tmp_path / "d")]) == 0
     assert "12 crossings" in capsys.readouterr().out
 

@@ -674,7 +674,9 @@ def recipe_fingerprint(recipe: Recipe, tasks: list[Task]) -> str:
 def generate(recipe: Recipe, root, *, workers: int = 1, scheduler: str | None = None,
              progress: bool = True, recordings: int = 0, restart: bool = False) -> dict:
     """Run (or resume) a campaign into ``root`` (a local folder, a URI pyarrow understands such
-    as ``s3://bucket/prefix``, or a (pyarrow filesystem, path) pair); returns a summary.
+    as ``s3://bucket/prefix``, or a (pyarrow filesystem, path) pair); returns a summary:
+    ``solves`` (all of the recipe), ``ran`` (solved by this call, 0 when resuming a finished
+    dataset), ``failed``, ``splits`` (crossings per split) and ``seconds``.
 
     ``recordings``: write Rerun recordings of the first that many solves to ``root/recordings``.
     The folder must be new, empty or this recipe's dataset (`ttbsense.ownership`); ``restart``:
@@ -704,7 +706,7 @@ def generate(recipe: Recipe, root, *, workers: int = 1, scheduler: str | None = 
         n_samples = info["n_samples"]
         output = PartOutput(store.spec, dataset_card(recipe.name, [], specs, n_samples, {}, recipe.description),
                             n_samples)
-        start = time.perf_counter()
+        start, ran = time.perf_counter(), 0
         bar = tqdm(total=len(tasks), disable=not progress, unit="solve", desc=recipe.name)
         for index, shard in enumerate(shards):
             name = f"shard-{index:05d}"
@@ -712,6 +714,7 @@ def generate(recipe: Recipe, root, *, workers: int = 1, scheduler: str | None = 
                 bar.update(len(shard))
                 continue
             chunks = _chunks(recipe, shard)
+            ran += len(shard)
             errors = _gather(mapper(functools.partial(run_tasks, output=output), chunks))
             for chunk, errs in zip(chunks, errors):
                 if any(e is None for e in errs) and not store.exists(part_path("signals", part_name(chunk))):
@@ -726,8 +729,8 @@ def generate(recipe: Recipe, root, *, workers: int = 1, scheduler: str | None = 
                         log.warning("crossing %d failed: %s", task.solve, err)
                     bar.update(1)
             _write_manifest(store, manifest)
-        summary = _finish(recipe, store, first, n_samples, {t.solve: manifest[t.solve] for t in tasks},
-                          time.perf_counter() - start)
+        summary = {**_finish(recipe, store, first, n_samples, {t.solve: manifest[t.solve] for t in tasks},
+                             time.perf_counter() - start), "ran": ran}
         write_marker(store, fp, True, solves=summary["solves"], failed=summary["failed"])
     finally:
         if bar is not None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import logging
 import math
@@ -72,10 +73,20 @@ def _generate(args) -> int:
           f"and {info['estimated_bytes'] / 2**20:.0f} MiB of signals")
     s = generate(recipe, args.out, workers=args.workers, scheduler=args.scheduler,
                  progress=not args.no_progress, recordings=args.recordings, restart=args.restart)
-    rate = s["solves"] / s["seconds"] if s["seconds"] else float("nan")
-    print(f"done: {s['solves']} solves ({s['failed']} failed) in {s['seconds']:.1f} s "
-          f"({rate:.2f} solves/s); splits {s['splits']}; dataset in {args.out}")
+    before = s["solves"] - s["ran"]
+    if s["ran"] == 0:
+        print(f"nothing left to do: all {_count(s['solves'], 'solve')} were done before "
+              f"({s['failed']} failed); splits {s['splits']}; dataset in {args.out}")
+    else:
+        print(f"done: {_count(s['ran'], 'solve')} ({s['failed']} failed) in {s['seconds']:.1f} s "
+              f"({s['ran'] / s['seconds']:.2f} solves/s)" + (f", {before} done before" if before else "")
+              + f"; splits {s['splits']}; dataset in {args.out}")
     return 0 if s["failed"] == 0 else 1
+
+
+def _count(n: int, noun: str) -> str:
+    """'1 crossing', '12 crossings'."""
+    return f"{n} {noun}{'' if n == 1 else 's'}"
 
 
 def _inspect(args) -> int:
@@ -91,8 +102,9 @@ def _inspect(args) -> int:
         incomplete = err
     card = d.card
     c = d.crossings()
-    print(f"{card['name']} ({card['generator']}): {c.num_rows} crossings, splits {card['splits']}")
-    print(f"sensors: {', '.join(s['id'] + ' [' + s['unit'] + ']' for s in card['sensors'])}")
+    print(f"{card['name']} ({card['generator']}): {_count(c.num_rows, 'crossing')}, splits {card['splits']}")
+    print("sensors: " + (", ".join(s["id"] + " [" + s["unit"] + "]" for s in card["sensors"])
+                         or "none (labels only)"))
     for col in ("damage_type", "hanging_sleeper_count", "vehicle_set", "irregularity"):
         if col in c.column_names:
             counts = {}
@@ -228,16 +240,27 @@ def _plot(args) -> int:
     return 0
 
 
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """``--help`` names every option's default, except flags and options without one (and
+    where the help text already says it)."""
+
+    def _get_help_string(self, action):
+        if action.default in (None, False) or "default" in (action.help or ""):
+            return action.help
+        return super()._get_help_string(action)
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="ttbsense", description=__doc__)
+    parser = argparse.ArgumentParser(prog="ttbsense", description=__doc__, formatter_class=HelpFormatter)
     parser.add_argument("--version", action="version", version=f"ttbsense {__version__}")
-    parser.add_argument("--log-level", default="WARNING", help="logging level (default WARNING)")
+    parser.add_argument("--log-level", default="WARNING", help="logging level")
     sub = parser.add_subparsers(dest="command", required=True)
+    sub.add_parser = functools.partial(sub.add_parser, formatter_class=HelpFormatter)
     run = sub.add_parser("run", help="simulate one crossing of a scenario file")
     run.add_argument("scenario", help="scenario TOML file")
     run.add_argument("--summary-json", help="write the summary figures to this JSON file")
     run.add_argument("--out", default="out", help="output folder for the recording and the "
-                     "one-crossing dataset (default ./out; '' writes neither)")
+                     "one-crossing dataset ('' writes neither)")
     run.add_argument("--no-rrd", action="store_true", help="do not write the Rerun recording")
     run.add_argument("--no-parquet", action="store_true", help="do not write the Parquet dataset")
     run.add_argument("--fields", action="store_true", help="also export the full bridge fields")
@@ -245,7 +268,8 @@ def main(argv: list[str] | None = None) -> int:
     gen = sub.add_parser("generate", help="generate a labelled dataset from a recipe")
     gen.add_argument("recipe", help="dataset recipe TOML (datasets/*.toml)")
     gen.add_argument("--out", required=True, help="dataset folder (a rerun resumes it)")
-    gen.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="local processes")
+    gen.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+                     help=f"local processes (default: the CPU count, {os.cpu_count() or 1} here)")
     gen.add_argument("--scheduler", help="Dask scheduler address (instead of local processes)")
     gen.add_argument("--recordings", type=int, default=2, help="Rerun recordings of the first N solves")
     gen.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -269,12 +293,12 @@ def main(argv: list[str] | None = None) -> int:
     plot.add_argument("scenario", help="scenario TOML file (run first unless only model_sketch "
                                        "is asked)")
     plot.add_argument("--figures", default="all",
-                      help="comma-separated figure names (default all): model_sketch, "
+                      help="comma-separated figure names, or all: model_sketch, "
                            "vehicle_response, contact_force_time, contact_force_space, "
                            "bridge_contours, bridge_static_contours, section_histories, "
                            "model_deformation, irregularity")
-    plot.add_argument("--out", default="figures", help="output folder (default ./figures)")
-    plot.add_argument("--dpi", type=int, default=150, help="resolution (default 150)")
+    plot.add_argument("--out", default="figures", help="output folder")
+    plot.add_argument("--dpi", type=int, default=150, help="resolution [dots per inch]")
     plot.add_argument("--time-s", type=float, default=None,
                       help="instant of model_deformation (default: the bridge's largest deflection)")
     plot.set_defaults(func=_plot)
