@@ -197,3 +197,77 @@ def test_two_rail_preset_doubles_every_per_rail_seat_value():
     for f in ("rail_second_moment_m4", "rail_mass_kg_m", "sleeper_mass_kg", "sleeper_spacing_m"):
         assert getattr(two, f) == getattr(ttb, f), f
     assert "two-rail" in two.source and "TTB-2D-compatible" in ttb.source
+
+
+def test_support_law_a_fast_approaching_sleeper_with_an_open_gap_carries_nothing():
+    """The kernel's set rule: closed only where p > 0 and k·p + c·ṗ > 0. Ballast k = 1.38e8 N/m,
+    c = 5.88e4 N s/m, gap 1 mm, Newmark a1 = 2/Δt at Δt = 1 ms. A sleeper 0.01 mm short of the
+    ballast approaching at 0.5 m/s has k·p + c·ṗ = −1378 + 29400 N > 0 (the old rule closed it:
+    a force at a distance); it stays open until p > 0; at p > 0 while receding fast the force
+    would pull, so it opens."""
+    from ttbsense.solver.kernels import _support_update
+
+    k, c, g, a1 = np.array([1.3775e8]), np.array([5.88e4]), np.array([1e-3]), 2 / 1e-3
+
+    def update(p, pdot, closed):
+        hTu = np.array([-g[0] - p])                 # p = −(hᵀu + g)
+        hB = np.array([pdot + a1 * hTu[0]])         # ṗ = hᵀB̂ − a1·hᵀu
+        state = np.array([closed])
+        _support_update(hTu, hB, k, c, g, a1, state, np.zeros(1, np.int64))
+        return bool(state[0])
+
+    assert not update(-1e-5, 0.5, False)            # open gap, fast approach: no contact
+    assert not update(-1e-5, 0.5, True)             # ... and a closed one opens
+    assert update(1e-6, 0.5, False)                 # touching and pushing: contact
+    assert update(1e-6, 0.0, False)
+    assert not update(1e-6, -0.01, True)            # touching but k·p + c·ṗ < 0: opens
+    assert not update(-1e-6, 0.0, False)
+
+
+@lru_cache(maxsize=None)
+def _hanging(contact, gap=0.0015):
+    return simulate(Scenario.from_dict({
+        "train": {"preset": "Manchester_x1", "speed_km_h": 160},
+        "track": {"preset": "Zhai2004", "hanging_sleepers": [{"from_bridge": -4, "count": 3, "gap_m": gap}]},
+        "bridge": {"length_m": 12.0}, "geometry": {"approach_length_m": 20, "after_length_m": 3},
+        "solver": {"contact": contact}}), observe_sensors=False)
+
+
+@pytest.mark.parametrize("contact", ["bonded", "hertz"])
+def test_hanging_sleepers_carry_force_only_while_touching(contact):
+    """Every step of every hanging sleeper: a support force only where p = −opening > 0, zero
+    force while open; the sleepers do close and open again (160 km/h, 1.5 mm gaps)."""
+    r = _hanging(contact)
+    hanging = [s for s in r.sleepers if s.hanging]
+    assert len(hanging) == 3
+    for s in hanging:
+        assert s.in_contact.any() and not s.in_contact.all()
+        assert np.all(s.opening_m[s.in_contact] < 0.0)             # touching: p > 0
+        assert np.all(s.force_N[s.in_contact] > 0.0)               # ... and pushing
+        assert np.all(s.force_N[~s.in_contact] == 0.0)
+        assert s.opening_m.max() > 1e-4                            # lifted well off the ballast
+
+
+def test_sleeper_opening_equals_sleeper_minus_ballast_displacement():
+    """`SleeperResponse.opening_m` against the sleeper and ballast DOFs of a run that records the
+    whole model (bit-identical run): u_sleeper − u_ballast + gap, exactly; in the summary, the
+    labels and the recording's extremes alike."""
+    from ttbsense.solver.coupled import simulate as integrate_crossing
+
+    r = _hanging("bonded")
+    infra = r.infrastructure
+    sc = r.scenario
+    raw = integrate_crossing(infra, build(sc, infra).train, build(sc, infra).profile, sc.solver,
+                             np.arange(infra.n_dofs))
+    first = infra.layout.n_approach_sleepers
+    for s in r.sleepers:
+        sleeper, below = infra.sleeper_support_dofs[s.from_bridge + first]
+        expected = raw.u[:, sleeper] - raw.u[:, below] + s.gap_m
+        np.testing.assert_array_equal(s.opening_m, expected)
+    summary, labels = r.summary(), r.labels()
+    for j, s in enumerate(r.sleepers):
+        assert summary["sleepers"][j]["opening_min_m"] == s.opening_m.min()
+        assert labels["sleeper_opening_max_m"][j] == s.opening_m.max()
+        assert labels["monitored_sleepers_from_bridge"][j] == s.from_bridge
+    hung = [h for h in summary["hanging_sleepers"]]
+    assert len(hung) == 3 and all(h["opening_min_m"] < 0 < h["opening_max_m"] for h in hung)

@@ -75,7 +75,13 @@ class VehicleResponse:
 @dataclass(frozen=True, eq=False)
 class SleeperResponse:
     """Support force under one sleeper (compression positive, N), for hanging sleepers and their
-    neighbours; ``from_bridge`` counts sleepers from the bridge's first (negative before it)."""
+    neighbours; ``from_bridge`` counts sleepers from the bridge's first (negative before it).
+
+    ``opening_m`` = u_sleeper − u_below + g (up positive; below: the ballast mass, or the deck on
+    the bridge): how far the sleeper is from closing its gap g; > 0 open, ≤ 0 touching (then
+    −opening_m = p, the penetration, for a normal sleeper the support's compression). A hanging
+    sleeper carries force only while p > 0 and k·p + c·ṗ > 0. Infinite for an unsupported one.
+    """
 
     from_bridge: int
     x_m: float                     # track coordinate
@@ -83,11 +89,26 @@ class SleeperResponse:
     gap_m: float                   # 0 for a normal sleeper; inf = unsupported
     force_N: np.ndarray            # (nt,)
     in_contact: np.ndarray         # (nt,) bool
+    opening_m: np.ndarray          # (nt,) u_sleeper − u_below + gap_m
 
     def contact_times_s(self, t_s: np.ndarray) -> tuple[float, float] | None:
         """First and last time in contact, or None if it never closed."""
         on = np.flatnonzero(self.in_contact)
         return (float(t_s[on[0]]), float(t_s[on[-1]])) if len(on) else None
+
+    def opening_extremes_m(self) -> tuple[float | None, float | None]:
+        """(min, max) of ``opening_m``; None for an unsupported sleeper (infinite gap)."""
+        if not np.isfinite(self.gap_m):
+            return None, None
+        return float(self.opening_m.min()), float(self.opening_m.max())
+
+    def record(self) -> dict:
+        """The sleeper's figures: position, gap, contact, peak force and opening extremes."""
+        lo, hi = self.opening_extremes_m()
+        return {"from_bridge": self.from_bridge, "x_m": self.x_m, "hanging": self.hanging,
+                "gap_m": self.gap_m if np.isfinite(self.gap_m) else None,
+                "in_contact": bool(self.in_contact.any()), "peak_force_N": float(self.force_N.max()),
+                "opening_min_m": lo, "opening_max_m": hi}
 
 
 @dataclass(frozen=True, eq=False)
@@ -155,11 +176,17 @@ class Result:
         return tuple(out)
 
     def labels(self) -> dict:
-        """The crossing's flat label record (ttbsense.labels), with the seed actually drawn."""
+        """The crossing's flat label record (ttbsense.labels), with the seed actually drawn, the
+        crossing's geometry and the monitored sleepers' opening extremes
+        (`SleeperResponse.opening_m`; NaN where a sleeper is unsupported)."""
         from .labels import crossing_geometry, labels
 
+        ext = [h.opening_extremes_m() for h in self.sleepers]
         return {**labels(self.scenario, self.irregularity_seed),
-                **crossing_geometry(self.scenario, self.infrastructure.layout)}
+                **crossing_geometry(self.scenario, self.infrastructure.layout),
+                "monitored_sleepers_from_bridge": [h.from_bridge for h in self.sleepers],
+                "sleeper_opening_min_m": [float("nan") if lo is None else lo for lo, _ in ext],
+                "sleeper_opening_max_m": [float("nan") if hi is None else hi for _, hi in ext]}
 
     def model_frequencies_hz(self, count: int = 3) -> np.ndarray:
         """Lowest natural frequencies of the whole track + bridge model (no vehicles)."""
@@ -208,16 +235,14 @@ class Result:
                 "accel_abs_max_m_s2": float(np.abs(s.accel_m_s2).max()),
             } for s in self.sections],
             "separation_events": self.separation_events(),
-            "labels": {k: (None if isinstance(v, float) and not np.isfinite(v) else v)
+            "labels": {k: [_finite(x) for x in v] if isinstance(v, list) else _finite(v)
                        for k, v in self.labels().items()},
             "active_set_passes_max": self.active_set_passes_max,
             "hanging_sleepers": [{
-                "from_bridge": h.from_bridge, "x_m": h.x_m,
-                "gap_m": h.gap_m if np.isfinite(h.gap_m) else None,
-                "in_contact": bool(h.in_contact.any()),
+                **{k: v for k, v in h.record().items() if k != "hanging"},
                 "contact_times_s": h.contact_times_s(self.t_s),
-                "peak_force_N": float(h.force_N.max()),
             } for h in self.sleepers if h.hanging],
+            "sleepers": [h.record() for h in self.sleepers],
             "vehicles": [{
                 "name": v.name,
                 "contact_force_min_N": float(v.contact_force_N.min()),
@@ -233,6 +258,11 @@ def model_frequencies_hz(infra: Infrastructure, count: int = 3) -> np.ndarray:
     free = ~infra.fixed
     return lowest_frequencies_hz(infra.stiffness[free][:, free], infra.mass[free][:, free], count,
                                  infra.ordering_key[free])
+
+
+def _finite(v):
+    """JSON-safe: a non-finite float becomes None."""
+    return None if isinstance(v, float) and not np.isfinite(v) else v
 
 
 def _min(x: np.ndarray | None) -> float | None:

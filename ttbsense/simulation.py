@@ -182,7 +182,8 @@ def _sleepers(infra: Infrastructure, raw: RawResponse, first: int,
             contact = np.ones(len(raw.t_s), bool)
         gap = float(infra.hanging_gap_m[infra.hanging_sleepers == k][0]) if hanging else 0.0
         out.append(SleeperResponse(int(k - first), float(k * infra.layout.sleeper_spacing_m),
-                                   bool(hanging), gap, force, contact))
+                                   bool(hanging), gap, force, contact,
+                                   u[:, j, 0] - u[:, j, 1] + gap))
     return tuple(out)
 
 

@@ -195,6 +195,14 @@ def unilateral_supports(infra: Infrastructure):
             infra.sleeper_support_damping_Ns_m[idx], infra.hanging_gap_m[pos])
 
 
+def touching_at_rest(u: np.ndarray, supports) -> np.ndarray:
+    """The unilateral supports' law at rest (ṗ = 0): closed where p > 0 and k·p > 0,
+    p = −(u_sleeper − u_below + g) (the kernels' `_support_update` with ṗ = 0)."""
+    dofs, k, _, gap = supports
+    p = -(u[dofs[:, 0]] - u[dofs[:, 1]] + gap)
+    return (p > 0) & (k * p > 0)
+
+
 def _with_supports(solve, K: sp.spmatrix, f: np.ndarray, supports, n_total: int):
     """Static solve with unilateral supports by active set (start closed; ≤ 50 passes)."""
     dofs, k, _, gap = supports
@@ -208,7 +216,7 @@ def _with_supports(solve, K: sp.spmatrix, f: np.ndarray, supports, n_total: int)
         np.add.at(fc, dofs[:, 0], -k * gap * closed)
         np.add.at(fc, dofs[:, 1], k * gap * closed)
         u = solve(Kc, fc)
-        now = -(u[dofs[:, 0]] - u[dofs[:, 1]] + gap) > 0
+        now = touching_at_rest(u, supports)
         if np.array_equal(now, closed):
             return u, closed
         closed = now

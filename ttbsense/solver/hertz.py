@@ -146,8 +146,8 @@ def _contact_with_supports(step, y, Bh, dofs, N0, a1, delta0, Cmat, CH, F, h_dof
     are linear in F: t = t₀ − X·F with (I + κ_h G_hh)·[t₀, X] = κ_h·[hᵀŷ + G_hh β, G_hnᵀ]
     (β = c·hᵀB̂ − k·g where closed: the load of a closed support, G_hn = hᵀA₀⁻¹N). Eliminating t
     leaves the same contact problem with δ₀' = δ₀ + G_nh(β − t₀) and C' = C − G_nh·X. Then the
-    set follows the support force k·p + c·ṗ (p = −(hᵀu + g)) until it no longer changes, as in
-    the bonded kernel. Returns (Newton iterations summed over passes, passes).
+    set follows the contact law p > 0 ∧ k·p + c·ṗ > 0 (p = −(hᵀu + g)) until it no longer
+    changes, as in the bonded kernel (`kernels._support_update`). Returns (Newton iterations summed over passes, passes).
     """
     nw = F.shape[0]
     nh = h_dofs.shape[0]
@@ -162,6 +162,7 @@ def _contact_with_supports(step, y, Bh, dofs, N0, a1, delta0, Cmat, CH, F, h_dof
     kappa = np.zeros(nh)
     rhs = np.zeros((nh, nw + 1))
     iterations = 0
+    flips = np.zeros(nh, np.int64)
     passes = 0
     for passes in range(1, ACTIVE_SET_MAX_ITERATIONS + 2):
         _support_loads(closed, hB, h_k, h_c, h_gap, a1, beta, kappa)
@@ -179,7 +180,7 @@ def _contact_with_supports(step, y, Bh, dofs, N0, a1, delta0, Cmat, CH, F, h_dof
         iterations += _contact_forces(d0, C2, CH, F)
         t[:] = t0 - X @ F
         hTu = ehp - Ghh @ t - Gnh.T @ F
-        if not _support_update(hTu, hB, h_k, h_c, h_gap, a1, closed):
+        if not _support_update(hTu, hB, h_k, h_c, h_gap, a1, closed, flips):
             return iterations, passes
     return iterations, passes
 
@@ -300,7 +301,8 @@ def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
     import time
 
     from .coupled import (RawResponse, _check_divergence, _with_supports, cached_operators,
-                          static_stiffness, unilateral_supports, use_correction, wheel_kinematics)
+                          static_stiffness, touching_at_rest, unilateral_supports, use_correction,
+                          wheel_kinematics)
     from .newmark import newmark_constants, scheme, time_grid
 
     clock = time.perf_counter
@@ -330,8 +332,7 @@ def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
     c_local = local_compliance(infra, wheels)
     u0, q0, F0 = static_contact(K0_solve, infra.n_dofs, wheels.dofs[0], wheels.N[0] * free,
                                 wheels.r_m[0], CH, train, -loads, c_local[0])
-    sd, _, _, gap = supports
-    closed0 = -(u0[sd[:, 0]] - u0[sd[:, 1]] + gap) > 0      # as the static active set ends
+    closed0 = touching_at_rest(u0, supports)                # as the static active set ends
     t_setup = clock()
 
     z = shared.z

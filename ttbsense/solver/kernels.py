@@ -137,17 +137,33 @@ def _support_loads(closed, hB, h_k, h_c, h_gap, a1, beta, kappa):
         kappa[k] = h_k[k] + a1 * h_c[k] if closed[k] else 0.0
 
 
+SUPPORT_FLIPS_MAX = 2    # state changes of one support within a step before it stays open
+
+
 @numba.njit(cache=True, inline="always")
-def _support_update(hTu, hB, h_k, h_c, h_gap, a1, closed):
-    """Next set: closed where the viscoelastic contact force k·p + c·ṗ (p = −(hᵀu + g)) would
-    press. Returns whether any support changed."""
+def _support_update(hTu, hB, h_k, h_c, h_gap, a1, closed, flips):
+    """Next set: closed where the sleeper touches and the support pushes, p > 0 and
+    k·p + c·ṗ > 0 (p = −(hᵀu + g) the penetration, ṗ = −(a1·hᵀu − hᵀB̂) its rate at the step's
+    end). A sleeper approaching fast with its gap still open (p ≤ 0, c·ṗ > −k·p) carries nothing.
+    Where a support alternates within a step between "open, would penetrate" and "closed, pushed
+    back off" (it meets the ballast during the step) it stays open after ``SUPPORT_FLIPS_MAX``
+    changes and closes in the next step, so a recorded force always has p > 0. ``flips`` counts
+    the changes of this step. Returns whether any support changed."""
     changed = False
     for k in range(closed.shape[0]):
-        force = -(h_k[k] + a1 * h_c[k]) * hTu[k] - h_k[k] * h_gap[k] + h_c[k] * hB[k]
-        now = force > 0.0
+        if flips[k] >= SUPPORT_FLIPS_MAX:
+            if closed[k]:
+                closed[k] = False
+                flips[k] += 1
+                changed = True
+            continue
+        p = -(hTu[k] + h_gap[k])
+        force = h_k[k] * p + h_c[k] * (hB[k] - a1 * hTu[k])
+        now = p > 0.0 and force > 0.0
         if now != closed[k]:
             changed = True
             closed[k] = now
+            flips[k] += 1
     return changed
 
 
@@ -181,8 +197,8 @@ def _solve_coupling(step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv
 
     A closed support adds κ_h·h hᵀ (κ_h = k + γc/(βΔt), h = e_sleeper − e_below) to the
     effective matrix and c·h·(hᵀB̂) − k·g·h to the load; its unknown t = κ_h·hᵀu enters like a
-    wheel. The state (closed where the contact force k·p + c·ṗ, p = −(hᵀu + g), would be
-    compressive) is iterated to consistency.
+    wheel. The state (closed where the sleeper touches, p = −(hᵀu + g) > 0, and the contact
+    force k·p + c·ṗ is compressive: `_support_update`) is iterated to consistency.
     Returns the number of passes (ACTIVE_SET_MAX_ITERATIONS + 1 if it did not settle).
     """
     nw = dofs.shape[1]
@@ -213,6 +229,7 @@ def _solve_coupling(step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv
                 Gnh[i, k] = _dot4(N0[step, i], zh[k], d)
     kappa_h = np.zeros(nh)
     SiX = np.zeros((nw, nh))
+    flips = np.zeros(nh, np.int64)
     passes = 0
     for passes in range(1, ACTIVE_SET_MAX_ITERATIONS + 2):
         _support_loads(closed, hB, h_k, h_c, h_gap, a1, beta, kappa_h)
@@ -233,7 +250,7 @@ def _solve_coupling(step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv
         if coupled:
             s[:] = SiR - SiX @ t
             hTu -= Gnh.T @ s
-        if not _support_update(hTu, hB, h_k, h_c, h_gap, a1, closed):
+        if not _support_update(hTu, hB, h_k, h_c, h_gap, a1, closed, flips):
             return passes
     return passes
 

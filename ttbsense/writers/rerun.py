@@ -13,7 +13,10 @@ coordinates, m; the 2D view has +y down, so heights are logged as −y):
   1 = clean (``Scalars``, the sensor's SI unit), sent in bulk with ``send_columns``; one entity per
   sensor, not per channel, halves the logging cost;
 - ``/vehicles/{k}/contact_force``: the model's wheel–rail contact forces (N, compression
-  positive), one series per wheel, at the solver rate;
+  positive), one series per wheel (legend "wheel 0" = the front, as ``axle_box_acc_w0``), at the
+  solver rate;
+- ``/sleepers/{j}/opening``, ``/sleepers/{j}/force``: each monitored sleeper's opening
+  (u_sleeper − u_below + gap, m) and support force (N), j counted from the bridge's first sleeper;
 - ``/model/rail``, ``/model/bridge/deformed``: the deformed rail and bridge girder at
   ``frame_rate_hz`` (vertical deflection × ``exaggeration``; the rail follows the deck on the
   bridge and is drawn flat on the approaches); ``/model/bridge/undeformed``: the girder at rest;
@@ -68,6 +71,8 @@ _VIEWS = {
     "accel_track": "Rail/sleeper accel.",
     "moment": "Bending moment",
     "force": "Contact force",
+    "sleeper_opening": "Sleeper opening",
+    "sleeper_force": "Sleeper support force",
     "speed": "Speed",
     "position": "Position",
 }
@@ -334,7 +339,7 @@ def _series(result) -> list[_Series]:
     for k, veh in enumerate(result.vehicles):
         nw = veh.contact_force_N.shape[1]
         if len(result.vehicles) == 1:          # one legend entry per wheel, else per vehicle
-            names = [f"model: wheel {j + 1}" for j in range(nw)]
+            names = [f"model: wheel {j}" for j in range(nw)]     # 0-based, as axle_box_acc_w0
             colors = [_PALETTE[(j + 3) % len(_PALETTE)] for j in range(nw)]
         else:
             names = [f"model: vehicle {k}"] * nw
@@ -342,6 +347,14 @@ def _series(result) -> list[_Series]:
         out.append(_Series("force", f"/vehicles/{k}/contact_force", "N", result.t_s,
                            np.asarray(veh.contact_force_N, np.float64), names,
                            [(*c, 160) for c in colors], [1.0] * nw))
+    supported = [s for s in result.sleepers if np.isfinite(s.gap_m)]   # unsupported: no opening
+    for j, s in enumerate(supported):
+        label = [f"sleeper {s.from_bridge}" + (" (hanging)" if s.hanging else "")]
+        colour = [_PALETTE[j % len(_PALETTE)]]
+        out.append(_Series("sleeper_opening", f"/sleepers/{s.from_bridge}/opening", "m", result.t_s,
+                           np.asarray(s.opening_m, np.float64)[:, None], label, colour, [1.0]))
+        out.append(_Series("sleeper_force", f"/sleepers/{s.from_bridge}/force", "N", result.t_s,
+                           np.asarray(s.force_N, np.float64)[:, None], label, colour, [1.0]))
     return out
 
 
