@@ -271,3 +271,16 @@ def test_sleeper_opening_equals_sleeper_minus_ballast_displacement():
         assert labels["monitored_sleepers_from_bridge"][j] == s.from_bridge
     hung = [h for h in summary["hanging_sleepers"]]
     assert len(hung) == 3 and all(h["opening_min_m"] < 0 < h["opening_max_m"] for h in hung)
+
+
+def test_recording_carries_each_monitored_sleepers_opening_and_force(tmp_path):
+    pytest.importorskip("rerun")
+    from rerun.chunk import RrdReader
+
+    from ttbsense.writers.rerun import write_recording
+
+    r = _hanging("bonded")
+    path = write_recording(r, tmp_path / "hanging.rrd")
+    paths = {str(chunk.entity_path) for chunk in RrdReader(str(path)).stream()}
+    for s in r.sleepers:
+        assert {f"/sleepers/{s.from_bridge}/opening", f"/sleepers/{s.from_bridge}/force"} <= paths
