@@ -24,7 +24,8 @@ def _tiny_solve() -> float:
     t0 = time.perf_counter()
     from ttbsense.campaign import plan, run_tasks
 
-    run_tasks(plan(dataclasses.replace(load_recipe(RECIPES / "smoke.toml"), crossings=1)))
+    run_tasks(plan(dataclasses.replace(load_recipe(RECIPES / "smoke.toml"), crossings=1,
+                                                  splits={"train": 1.0})))
     return time.perf_counter() - t0
 
 
@@ -51,7 +52,7 @@ def start_up_s(workers: int) -> float:
 def bench(name: str, workers: int, crossings: int | None, start_s: float) -> None:
     recipe = load_recipe(RECIPES / f"{name}.toml")
     if crossings:
-        recipe = dataclasses.replace(recipe, crossings=crossings)
+        recipe = dataclasses.replace(recipe, crossings=crossings, splits={"train": 1.0})   # a part of it
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         s = generate(recipe, Path(tmp) / name, workers=workers, progress=False)
