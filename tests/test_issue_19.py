@@ -284,3 +284,27 @@ def test_recording_carries_each_monitored_sleepers_opening_and_force(tmp_path):
     paths = {str(chunk.entity_path) for chunk in RrdReader(str(path)).stream()}
     for s in r.sleepers:
         assert {f"/sleepers/{s.from_bridge}/opening", f"/sleepers/{s.from_bridge}/force"} <= paths
+
+
+def test_positions_on_the_bridge_are_checked_against_the_snapped_length():
+    """length_m = 50 with 0.3 m elements is a 50.1 m model bridge: a damage zone or section
+    ending at 50.1 m is on it, one at 50.2 m is not (the message names the model's length)."""
+    from ttbsense.errors import ScenarioError
+
+    def scenario(x_end, section=25.0, **bridge):
+        return Scenario.from_dict({
+            "train": {"preset": "Manchester_x1", "speed_km_h": 120},
+            "bridge": {"length_m": 50, "damage": [{"type": "stiffness_loss", "x_start_m": 49.0,
+                                                   "x_end_m": x_end, "factor": 0.8}], **bridge},
+            "output": {"sections_m": [section]}})
+
+    sc = scenario(50.1, section=50.1)
+    assert sc.model_bridge_length_m == pytest.approx(50.1, rel=1e-12)
+    assert build(sc).layout.bridge_length_m == sc.model_bridge_length_m
+    with pytest.raises(ScenarioError, match=r"x_end_m.*50\.1 m \(the model bridge: length_m = 50 snapped"):
+        scenario(50.2)
+    with pytest.raises(ScenarioError, match=r"sections_m\[0\].*0 … 50\.1 m"):
+        scenario(50.0, section=50.2)
+    free = Scenario.from_dict({"train": {"preset": "Manchester_x1", "speed_km_h": 120},
+                               "track": {"preset": "none"}, "bridge": {"length_m": 50}})
+    assert free.model_bridge_length_m == 50.0

@@ -25,8 +25,8 @@ class StiffnessLoss:
 
     kind = "stiffness_loss"
 
-    def check(self, field: str, length_m: float) -> None:
-        _zone(self, field, length_m)
+    def check(self, field: str, length_m: float, shown: str | None = None) -> None:
+        _zone(self, field, length_m, shown)
         require(0 < self.factor <= 1, f"{field}.factor", self.factor, "0 < factor <= 1 (a loss)")
 
 
@@ -54,8 +54,8 @@ class Crack:
         drop = 1 - (1 - self.depth_ratio) ** 3
         return 1 - drop * np.clip(1 - np.abs(np.asarray(x) - self.x_m) / self.reach_m, 0, None)
 
-    def check(self, field: str, length_m: float) -> None:
-        require(0 <= self.x_m <= length_m, f"{field}.x_m", self.x_m, f"0 … {length_m} m")
+    def check(self, field: str, length_m: float, shown: str | None = None) -> None:
+        require(0 <= self.x_m <= length_m, f"{field}.x_m", self.x_m, f"0 … {shown or f'{length_m} m'}")
         require(0 <= self.depth_ratio < 1, f"{field}.depth_ratio", self.depth_ratio, "0 <= δ < 1")
         require(self.section_depth_m > 0, f"{field}.section_depth_m", self.section_depth_m, "> 0")
         require(isinstance(self.elements_per_side, int) and self.elements_per_side >= 1,
@@ -113,8 +113,8 @@ class AddedMass:
 
     kind = "added_mass"
 
-    def check(self, field: str, length_m: float) -> None:
-        _zone(self, field, length_m)
+    def check(self, field: str, length_m: float, shown: str | None = None) -> None:
+        _zone(self, field, length_m, shown)
         require(math.isfinite(self.mass_kg_m), f"{field}.mass_kg_m", self.mass_kg_m, "a finite number")
 
 
@@ -122,9 +122,11 @@ DAMAGE_TYPES = {c.kind: c for c in (StiffnessLoss, Crack, SupportChange, AddedMa
 Damage = StiffnessLoss | Crack | SupportChange | AddedMass
 
 
-def _zone(d, field: str, length_m: float) -> None:
+def _zone(d, field: str, length_m: float, shown: str | None = None) -> None:
+    """A zone on the bridge: 0 ≤ x_start < x_end ≤ length_m (``shown``: that length, as text)."""
     require(0 <= d.x_start_m < d.x_end_m <= length_m, f"{field}.x_start_m/x_end_m",
-            (d.x_start_m, d.x_end_m), f"0 <= x_start_m < x_end_m <= {length_m} m (the bridge)")
+            (d.x_start_m, d.x_end_m),
+            f"0 <= x_start_m < x_end_m <= {shown or f'{length_m} m'} (the bridge)")
 
 
 def damage_from_dict(data: dict, field: str) -> Damage:

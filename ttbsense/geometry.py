@@ -49,6 +49,18 @@ class Layout:
         return self.train_end_m - self.train_start_m
 
 
+def bridge_elements(bridge_length_m: float, sleeper_spacing_m: float, elements_per_sleeper: int) -> int:
+    """Whole bridge elements of s/n_b nearest the requested length (TTB-2D §2)."""
+    return round_half_away(bridge_length_m * elements_per_sleeper / sleeper_spacing_m)
+
+
+def snapped_bridge_length_m(bridge_length_m: float, sleeper_spacing_m: float,
+                            elements_per_sleeper: int) -> float:
+    """The model bridge's length: whole elements of s/n_b (50 m → 50.1 m at 0.3 m elements)."""
+    n = bridge_elements(bridge_length_m, sleeper_spacing_m, elements_per_sleeper)
+    return n * sleeper_spacing_m / elements_per_sleeper
+
+
 def track_layout(
     *,
     sleeper_spacing_m: float,
@@ -66,7 +78,7 @@ def track_layout(
     rf = 0 if reduced_track else 1
     n_app = round_half_away(approach_length_m / s)
     n_aft = round_half_away(after_length_m / s)
-    n_el_bridge = round_half_away(bridge_length_m * n_b / s)
+    n_el_bridge = bridge_elements(bridge_length_m, s, n_b)
     n_train = _ceil(train_length_m / s)
     n_bridge_spacings = -(-n_el_bridge // n_b)  # ceil: the model ends on a sleeper
     n_extra = EXTRA_SLEEPERS * rf

@@ -20,6 +20,7 @@ from .damage import SupportChange, damage_from_dict
 from .defects import defect_from_dict
 from .environment import Environment, with_payload
 from .errors import ScenarioError, check_keys, file_name, require, unknown_name
+from .geometry import snapped_bridge_length_m
 from .tomlfile import read_toml
 from .track_defects import hanging_from_dict
 from .solver.coupled import SolverSettings
@@ -103,9 +104,16 @@ class Scenario:
         require(len(self.vehicles) > 0, "train.vehicles", self.vehicles, "at least one vehicle")
         require(isinstance(self.speed_m_s, (int, float)) and 0 < self.speed_m_s < math.inf,
                 "train.speed_m_s", self.speed_m_s, "> 0 (m/s)")
+        L = self.model_bridge_length_m
+        within = L * (1 + 1e-12)                  # the snapped length is a product of floats
+        snapped = "" if L == self.bridge.length_m else \
+            f" (the model bridge: length_m = {self.bridge.length_m:g} snapped to whole elements)"
         for i, x in enumerate(self.sections_m):
-            require(0 <= x <= self.bridge.length_m, f"output.sections_m[{i}]", x,
-                    f"0 … {self.bridge.length_m} m (bridge-local)")
+            require(0 <= x <= within, f"output.sections_m[{i}]", x,
+                    f"0 … {L:g} m (bridge-local){snapped}")
+        for i, sup in enumerate(self.bridge.supports):
+            require(sup.x_m <= within or sup.x_m == self.bridge.length_m, f"bridge.supports[{i}].x_m",
+                    sup.x_m, f"0 … {L:g} m{snapped}")
         require(not (self.track is None and self.geometry.reduced_track),
                 "geometry.reduced_track", True, "false in track-less mode")
         require(not (self.track is None and self.hanging_sleepers), "track.hanging_sleepers",
@@ -115,7 +123,17 @@ class Scenario:
             if isinstance(d, SupportChange):
                 d.check(field, len(self.bridge.supports))
             else:
-                d.check(field, self.bridge.length_m)
+                d.check(field, within, f"{L:g} m{snapped}")
+
+    @property
+    def model_bridge_length_m(self) -> float:
+        """The bridge's length in the model: ``bridge.length_m`` snapped to whole elements of
+        s/n_b with a track (`geometry.snapped_bridge_length_m`), as given without one.
+        Positions on the bridge (damage, sections, supports) are checked against it."""
+        if self.track is None:
+            return self.bridge.length_m
+        return snapped_bridge_length_m(self.bridge.length_m, self.track.sleeper_spacing_m,
+                                       self.geometry.bridge_elements_per_sleeper)
 
     def with_(self, **changes) -> Scenario:
         """Copy with fields replaced (validated); the stored TOML source no longer applies."""
