@@ -144,7 +144,7 @@ def test_rows_place_the_crossing_in_space_and_time(root):
         assert (row["site_id"], row["state_id"], row["solve_id"], row["realisation"]) == \
             (0, row["crossing_id"], row["crossing_id"], 0)
     assert sensors["body_acc"]["carrier"] == "vehicle 0 body"
-    assert sensors["axle_box_acc_w1"]["carrier"] == "vehicle 0 wheel 0"
+    assert sensors["axle_box_acc_w0"]["carrier"] == "vehicle 0 wheel 0"
 
 
 def test_huggingface_datasets_finds_the_splits(root):

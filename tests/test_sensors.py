@@ -122,14 +122,14 @@ def test_body_acceleration_is_bounce_plus_pitch_times_arm():
     spec = SensorSpec(id="b", kind="body_accelerometer", position_m=6.0)
     v = r.vehicles[0]
     np.testing.assert_allclose(clean_signal(spec, r), v.accel[:, 0] + 6.0 * v.accel[:, 3], rtol=1e-14)
-    bogie = SensorSpec(id="g", kind="bogie_accelerometer", bogie=2, position_m=-1.0)
+    bogie = SensorSpec(id="g", kind="bogie_accelerometer", bogie=1, position_m=-1.0)
     np.testing.assert_allclose(clean_signal(bogie, r), v.accel[:, 2] - 1.0 * v.accel[:, 5], rtol=1e-14)
 
 
 def test_axle_box_clean_signal_is_the_wheel_acceleration():
     r = crossing()
     obs = {o.id: o for o in r.observations}
-    ab = obs["axle_box_acc_w1"]
+    ab = obs["axle_box_acc_w0"]
     ref = np.interp(ab.t_s, r.t_s, r.vehicles[0].wheel_accel_m_s2[:, 0])
     assert np.corrcoef(ab.clean, ref)[0, 1] > 0.95
 
@@ -175,7 +175,7 @@ def test_bad_placement_names_the_sensor_and_field(sensor, match):
 def test_layouts_place_sensors_where_the_issue_says():
     sc = crossing().scenario
     ids = {s.id: s for s in sc.sensors}
-    assert {"body_acc", "bogie1_acc", "axle_box_acc_w1", "speed", "gnss"} <= ids.keys()
+    assert {"body_acc", "bogie0_acc", "axle_box_acc_w0", "speed", "gnss"} <= ids.keys()
     assert [ids[f"bridge_acc_{k}"].x_m for k in ("L4", "L2", "3L4")] == [12.5, 25.0, 37.5]
     assert ids["strain_L2"].x_m == 25.0 and ids["tilt_left"].x_m == 0.0 and ids["tilt_right"].x_m == 50.0
 

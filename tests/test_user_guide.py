@@ -259,7 +259,7 @@ def test_example_hanging_sleepers(examples):
     for sid, row in ex["axle_box"].items():
         assert row["peak_change_m_s2"] > 1.0, sid                  # the axle box sees it
     obs = {o.id: o for o in ex["hanging"].observations}
-    assert obs["axle_box_w1"].spec.rate_hz == 400.0 and "rail_acc_m3" in obs
+    assert obs["axle_box_w0"].spec.rate_hz == 400.0 and "rail_acc_m3" in obs
     assert all(is_png(p) for p in ex["figures"])
 
 
@@ -319,7 +319,7 @@ KITCHEN = {
     "solver": {"max_frequency_hz": 250.0},
     "output": {"sections_m": [6.0]},
     "sensors": {"layouts": ["drive_by", "bridge_shm", "track"], "seed": 1,
-                "sensor": [{"id": "force_w1", "kind": "contact_force", "wheel": 0}]},
+                "sensor": [{"id": "force_w0", "kind": "contact_force", "wheel": 0}]},
 }
 
 

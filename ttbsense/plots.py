@@ -164,7 +164,7 @@ def _bridge_local_axis(ax, x0: float) -> None:
 def _dof_units(name: str) -> tuple[str, float, str, str, str]:
     """(label, scale of disp & vel, disp unit, vel unit, acc unit) of a vehicle DOF."""
     label = name.removesuffix("_m").removesuffix("_rad")
-    label = label.replace("bogie1", "front bogie").replace("bogie2", "rear bogie")
+    label = label.replace("bogie0", "front bogie").replace("bogie1", "rear bogie")
     label = label.replace("_", " ").capitalize()
     if name.endswith("_rad"):
         return label, 1e3, "mrad", "mrad/s", "rad/s²"
@@ -512,7 +512,7 @@ def vehicle_response(result) -> Figure:
 
 
 def _wheel_label(result, k: int, w: int) -> str:
-    return f"wheel {w + 1}" if len(result.vehicles) == 1 else f"{result.vehicles[k].name} w{w + 1}"
+    return f"wheel {w}" if len(result.vehicles) == 1 else f"{result.vehicles[k].name} w{w}"
 
 
 def _contact_axes(result):
@@ -537,7 +537,7 @@ def _contact_panel(ax, strip, veh, xdata, k: int, result) -> None:
         for w in range(F.shape[1]):
             target.plot(xdata[:, w] if xdata.ndim == 2 else xdata, F[:, w], lw=0.9,
                         color=WHEEL_COLOURS[w % len(WHEEL_COLOURS)],
-                        label=f"wheel {w + 1}" if target is ax else None, zorder=3)
+                        label=f"wheel {w}" if target is ax else None, zorder=3)
     ax.axhline(static, color="#333333", ls="--", lw=0.9, label="static wheel load", zorder=2)
     zero_ax = ax if strip is None else strip
     zero_ax.axhline(0.0, color=LOSS_COLOUR, lw=1.4, label="F = 0: loss of contact", zorder=2)

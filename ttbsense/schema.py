@@ -499,8 +499,8 @@ _DOC: dict[str, dict] = {
     "sensors.sensor[].vehicle": _d("Vehicle carrying an onboard sensor (0 = leading).", "ttbsense", 1),
     "sensors.sensor[].wheel": _d("Wheel of that vehicle for axle-box and contact-force sensors "
                                  "(0 = front).", "ttbsense", 2),
-    "sensors.sensor[].bogie": _d("Bogie of a bogie accelerometer: 1 front, 2 rear.", "ttbsense", 2,
-                                 allowed="1 or 2"),
+    "sensors.sensor[].bogie": _d("Bogie of a bogie accelerometer: 0 front, 1 rear.", "ttbsense", 1,
+                                 allowed="0 or 1"),
     "sensors.sensor[].position_m": _d("Position along the body (from its centre of gravity) or bogie "
                                       "(from its centre), positive forward; pitch adds "
                                       "position × θ.", "ttbsense", 2.0),

@@ -16,8 +16,8 @@ from scipy import linalg
 from ttbsense.catalog.vehicles import SprungMassSpec, VehicleSpec, get_vehicle
 
 GRAVITY_M_S2 = -9.81
-HALF_CAR_DOFS = ("body_bounce_m", "bogie1_bounce_m", "bogie2_bounce_m",
-                 "body_pitch_rad", "bogie1_pitch_rad", "bogie2_pitch_rad")
+HALF_CAR_DOFS = ("body_bounce_m", "bogie0_bounce_m", "bogie1_bounce_m",      # bogie 0 = front
+                 "body_pitch_rad", "bogie0_pitch_rad", "bogie1_pitch_rad")
 
 
 def _readonly(a) -> np.ndarray:
@@ -63,7 +63,7 @@ def _half_car(s: VehicleSpec) -> VehicleModel:
     a = np.zeros((2, 6))              # secondary suspension, front and rear
     a[0, [0, 1, 3]] = 1.0, -1.0, s.front_bogie_arm_m
     a[1, [0, 2, 3]] = 1.0, -1.0, -s.rear_bogie_arm_m
-    w = np.zeros((4, 6))              # primary suspension tops, wheels 1..4 front to rear
+    w = np.zeros((4, 6))              # primary suspension tops, wheels 0..3 front to rear
     w[[0, 1, 2, 3], [1, 1, 2, 2]] = 1.0
     w[[0, 1, 2, 3], [4, 4, 5, 5]] = b, -b, b, -b
     mass = np.diag([s.body_mass_kg, s.bogie_mass_kg, s.bogie_mass_kg, s.body_pitch_inertia_kg_m2,

@@ -22,8 +22,8 @@ from _common import cli, merged, pyplot, save_figure  # noqa: E402
 
 SCENARIO = Path(__file__).resolve().parents[1] / "hanging_sleepers_before_bridge.toml"
 SENSORS = {"layouts": ["track"], "seed": 5, "sensor": [
-    {"id": "axle_box_w1", "preset": "ADXL372_axle_box", "wheel": 0},
-    {"id": "axle_box_w4", "preset": "ADXL372_axle_box", "wheel": 3},
+    {"id": "axle_box_w0", "preset": "ADXL372_axle_box", "wheel": 0},
+    {"id": "axle_box_w3", "preset": "ADXL372_axle_box", "wheel": 3},
 ]}
 WATCHED = list(range(-7, 3))          # sleepers (from the bridge) whose support force is kept
 FAST = {"bridge": {"length_m": 12.0},
@@ -61,9 +61,9 @@ def run(out: Path, fast: bool = False) -> dict:
     ref = {o.id: o for o in healthy.observations}
     front = hanging.vehicles[0].wheel_x_m[:, 0]
     rows = {}
-    for sid in ("axle_box_w1", "axle_box_w4"):
+    for sid in ("axle_box_w0", "axle_box_w3"):
         o = obs[sid]
-        wheel = 0 if sid.endswith("w1") else 3
+        wheel = 0 if sid.endswith("w0") else 3
         x = np.interp(o.t_s, hanging.t_s, hanging.vehicles[0].wheel_x_m[:, wheel])
         near = np.abs(x - x_def) < 2.0                 # the wheel within 2 m of the defect
         diff = np.abs(o.clean[near] - ref[sid].clean[near])
@@ -73,11 +73,11 @@ def run(out: Path, fast: bool = False) -> dict:
               f"healthy up to {rows[sid]['peak_change_m_s2']:.3g} m/s² (clean signals), "
               f"{o.spec.rate_hz:g} Hz, noise step {o.spec.quantisation_step:.3g} m/s²")
     out.mkdir(parents=True, exist_ok=True)
-    a, h = obs["axle_box_w1"], ref["axle_box_w1"]
+    a, h = obs["axle_box_w0"], ref["axle_box_w0"]
     fig = sensor_signals(a.t_s, np.column_stack([a.clean, h.clean]), np.column_stack([a.noisy, h.noisy]),
-                         names=["axle box w1, hanging sleepers", "axle box w1, healthy"],
+                         names=["axle box w0, hanging sleepers", "axle box w0, healthy"],
                          unit="m/s²", title="Front axle box over three hanging sleepers")
-    figures = [save_figure(fig, out / "axle_box_w1.png", fast)]
+    figures = [save_figure(fig, out / "axle_box_w0.png", fast)]
     fig, ax = plt.subplots(figsize=(7, 3.5), layout="constrained")
     for s in hanging.sleepers:
         ax.plot(hanging.t_s, s.force_N / 1e3, lw=1.5 if s.hanging else 0.8,

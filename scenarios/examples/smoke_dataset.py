@@ -46,7 +46,7 @@ def run(out: Path, fast: bool = False) -> dict:
 
     # ttbsense's reader: labels, sensor table and signals as numpy arrays
     ds = open_dataset(root)
-    signals = ds.signals(["bridge_acc_L2", "axle_box_acc_w1"], split="train")     # NaN-padded
+    signals = ds.signals(["bridge_acc_L2", "axle_box_acc_w0"], split="train")     # NaN-padded
     print("ttbsense: " + ", ".join(f"{k} {v.shape}" for k, v in signals.items())
           + f"; sensors {ds.sensors()['sensor_id'].to_pylist()}")
     trimmed = ds.signals(["strain_L2"], split="test", trim=True)["strain_L2"]    # per crossing t, values

@@ -15,11 +15,11 @@ def drive_by(scenario) -> tuple[SensorSpec, ...]:
     """Onboard the first vehicle: car-body (at the CG), front-bogie and front axle-box
     accelerometers, tachometer and GNSS."""
     sensors = [_from("ADXL355", id="body_acc", kind="body_accelerometer"),
-               _from("ADXL372_axle_box", id="axle_box_acc_w1", wheel=0),
+               _from("ADXL372_axle_box", id="axle_box_acc_w0", wheel=0),
                _from("wheel_tachometer", id="speed"),
                _from("smartphone_GNSS", id="gnss")]
     if hasattr(scenario.vehicles[0], "bogie_spacing_m"):
-        sensors.insert(1, _from("ADXL355", id="bogie1_acc", kind="bogie_accelerometer", bogie=1))
+        sensors.insert(1, _from("ADXL355", id="bogie0_acc", kind="bogie_accelerometer", bogie=0))
     return tuple(sensors)
 
 

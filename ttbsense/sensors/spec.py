@@ -44,7 +44,7 @@ class SensorSpec:
     preset: str | None = None
     vehicle: int = 0                  # onboard sensors
     wheel: int = 0                    # axle box / contact force: wheel of that vehicle (0 = front)
-    bogie: int = 1                    # bogie accelerometer: 1 front, 2 rear
+    bogie: int = 0                    # bogie accelerometer: 0 front, 1 rear
     position_m: float = 0.0           # along the body (from the CG) or bogie (from its centre), + forward
     x_m: float | None = None          # bridge-local x (bridge sensors); from the bridge start (rail)
     sleeper_from_bridge: int | None = None   # sleeper accelerometer
@@ -81,7 +81,7 @@ class SensorSpec:
                 "a finite range to quantise over")
         require(0 <= self.dropout_probability < 1, f"{f}.dropout_probability",
                 self.dropout_probability, "0 <= p < 1")
-        require(self.bogie in (1, 2), f"{f}.bogie", self.bogie, "1 (front) or 2 (rear)")
+        require(self.bogie in (0, 1), f"{f}.bogie", self.bogie, "0 (front) or 1 (rear)")
 
     @property
     def unit(self) -> str:

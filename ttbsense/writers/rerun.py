@@ -704,7 +704,7 @@ def _scenario_markdown(result, exaggeration: float, frame_rate_hz: float) -> str
             elif s.where == "sleeper":
                 where = f"sleeper {s.sleeper_from_bridge:+d}"
             elif s.where == "wheel":
-                where = f"vehicle {s.vehicle}, wheel {s.wheel + 1}"
+                where = f"vehicle {s.vehicle}, wheel {s.wheel}"
             else:
                 where = f"vehicle {s.vehicle}"
             lines.append(f"| {s.id} | {s.kind} | {_unit(s.unit)} | {s.rate_hz:g} Hz | {where} |")
