@@ -357,9 +357,9 @@ def test_grid_and_zip_sampling_over_a_bridge_key():
 
 
 def test_a_failed_train_does_not_spoil_the_rest_of_its_state(tmp_path, monkeypatch):
-    import ttbsense.solver.coupled as coupled
+    import ttbsense.solver.crossing as coupled
 
-    real, calls = coupled._check_divergence, {"n": 0}
+    real, calls = coupled.check_divergence, {"n": 0}
 
     def fails_once(*args):
         calls["n"] += 1
@@ -367,7 +367,7 @@ def test_a_failed_train_does_not_spoil_the_rest_of_its_state(tmp_path, monkeypat
             raise coupled.SolverDivergenceError("injected")
         return real(*args)
 
-    monkeypatch.setattr(coupled, "_check_divergence", fails_once)
+    monkeypatch.setattr(coupled, "check_divergence", fails_once)
     r = dataclasses.replace(load_recipe(SMOKE), crossings=3, passes_per_state=3, shard_size=3,
                             splits={"train": 1.0})
     summary = generate(r, tmp_path, workers=1, progress=False)

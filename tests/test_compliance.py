@@ -1,4 +1,4 @@
-"""Windowed A₀⁻¹ columns (`ttbsense.solver.compliance`): against a dense inverse of A₀."""
+"""Windowed A₀⁻¹ columns (`ttbsense.linalg.compliance`): against a dense inverse of A₀."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import pytest
 
 from ttbsense.scenario import Scenario
 from ttbsense.simulation import build
-from ttbsense.solver.compliance import WINDOW_TOLERANCE, subtract_columns4
-from ttbsense.solver.coupled import shared_operators
+from ttbsense.linalg.compliance import WINDOW_TOLERANCE, subtract_columns4
+from ttbsense.solver.crossing import shared_operators
 from ttbsense.solver.newmark import newmark_constants, scheme
 
 

@@ -12,29 +12,9 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from ttbsense.scenario import Scenario
 from ttbsense.simulation import build, simulate
 
-G = 9.81
-L, E, I, MU = 25.0, 3.5e10, 1.3901, 18358.0     # VBI-2D beam (validation_oracles.md B.2)
-EI = E * I
-M_V, K_V = 5750.0, 1595e3
-P = M_V * G
-
-
-def beam_scenario(*, n_el, supports="simply_supported", interaction=False, zeta=0.0, speed=25.0,
-                  dt=None, fmax=500.0) -> Scenario:
-    return Scenario.from_dict({
-        "train": {"sprung_mass": {"body_mass_kg": M_V, "stiffness_N_m": K_V}, "speed_m_s": speed},
-        "track": {"preset": "none"},
-        "bridge": {"length_m": L, "supports": supports,
-                   "overrides": {"youngs_modulus_Pa": E, "second_moment_m4": I, "mass_kg_m": MU,
-                                 "damping_ratio": zeta}},
-        "geometry": {"approach_length_m": 0, "after_length_m": 0, "bridge_element_length_m": L / n_el},
-        "solver": {"interaction": interaction, "max_frequency_hz": fmax, "dt_s": dt},
-        "output": {"sections_m": [L / 2]},
-    })
-
+from conftest import EI, L, MU, P, beam_scenario
 
 def rate(h, err) -> float:
     return float(np.polyfit(np.log(h), np.log(err), 1)[0])

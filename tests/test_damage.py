@@ -144,7 +144,7 @@ def test_invalid_damage_names_the_field(damage, match):
 def test_zone_edges_move_free_nodes_and_keep_the_band():
     """A stiffness-loss zone off the grid moves a free (mid-sleeper) node to each edge: the model
     keeps its DOF count and its bandwidth 6; sleeper and support nodes stay where they are."""
-    from ttbsense.solver.coupled import infrastructure_operators
+    from ttbsense.solver.crossing import infrastructure_operators
     from ttbsense.solver.newmark import newmark_constants, scheme
 
     nm = newmark_constants(*scheme("average_acceleration"), 1e-3)

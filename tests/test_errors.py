@@ -8,7 +8,7 @@ import pytest
 from ttbsense.errors import ScenarioError
 from ttbsense.scenario import Scenario, load_scenario
 from ttbsense.simulation import simulate
-from ttbsense.solver.coupled import SolverDivergenceError
+from ttbsense.solver.crossing import SolverDivergenceError
 
 BASE = {"train": {"preset": "Manchester_x1", "speed_km_h": 120}}
 
@@ -93,7 +93,8 @@ def test_divergence_is_reported_not_returned():
 def test_divergence_reports_the_earliest_failure():
     """Moving forces have prescribed contact forces, so a non-finite track + bridge state is
     reported on its own; when the forces blew up first, their step is reported."""
-    from ttbsense.solver.coupled import SolverSettings, _check_divergence
+    from ttbsense.settings import SolverSettings
+    from ttbsense.solver.crossing import check_divergence
 
     t = np.arange(8) * 1e-3
     loads = np.array([-1e5])
@@ -101,8 +102,8 @@ def test_divergence_reports_the_earliest_failure():
     u = np.zeros((8, 3))
     u[5, 1] = np.nan
     with pytest.raises(SolverDivergenceError, match=r"non-finite at t = 0.0050 s \(step 5\)"):
-        _check_divergence(force, u, loads, t, SolverSettings())
+        check_divergence(force, u, loads, t, SolverSettings())
     force[2, 0] = -1e9
     with pytest.raises(SolverDivergenceError, match=r"step 2\): contact force"):
-        _check_divergence(force, u, loads, t, SolverSettings())
-    _check_divergence(np.full((8, 1), -1e5), np.zeros((8, 3)), loads, t, SolverSettings())
+        check_divergence(force, u, loads, t, SolverSettings())
+    check_divergence(np.full((8, 1), -1e5), np.zeros((8, 3)), loads, t, SolverSettings())

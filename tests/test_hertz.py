@@ -12,8 +12,8 @@ import pytest
 from ttbsense.errors import ScenarioError
 from ttbsense.scenario import Scenario
 from ttbsense.simulation import build, simulate
-from ttbsense.solver.banded import factorize, narrow_ordering
-from ttbsense.solver.coupled import wheel_kinematics
+from ttbsense.linalg.banded import factorize, narrow_ordering
+from ttbsense.solver.crossing import wheel_kinematics
 from ttbsense.solver.hertz import axle_hertz_coefficient, local_compliance, static_contact, zhai_chen_coefficient
 from ttbsense.solver.newmark import time_grid
 from ttbsense.vehicle import static_wheel_loads_N
@@ -111,7 +111,7 @@ def _defect_case(defect, contact="hertz"):
 
 
 def test_defect_shapes():
-    from ttbsense.defects import DippedJoint, Step, WheelFlat
+    from ttbsense.damage.rail_wheel import DippedJoint, Step, WheelFlat
 
     x = np.linspace(-2, 2, 4001)
     h, _, _ = DippedJoint(0.0, angle_rad=0.01, half_length_m=0.3).shape(x)
@@ -272,7 +272,7 @@ def test_energy_balance_over_a_separation_event(tmp_path):
             "bridge": {"length_m": 6}, "geometry": {"approach_length_m": 20, "after_length_m": 3},
             "irregularity": {"file": path}, "solver": {"contact": "hertz", "max_frequency_hz": f_max}})
         model = build(sc)
-        from ttbsense.solver.coupled import simulate as integrate_crossing
+        from ttbsense.solver import simulate as integrate_crossing
 
         raw = integrate_crossing(model.infrastructure, model.train, model.profile, sc.solver,
                                  np.arange(model.infrastructure.n_dofs))
@@ -455,7 +455,7 @@ def test_hertz_static_state_closes_a_hanging_sleeper_under_the_wheel():
 
 def test_hertz_hanging_sleepers_without_the_stored_columns_agree(monkeypatch):
     """Long trains skip the stored A₀⁻¹ columns and solve twice per step; both paths agree."""
-    import ttbsense.solver.coupled as coupled
+    import ttbsense.solver.crossing as coupled
 
     stored = simulate(_hanging_case("hertz", 0.001))
     monkeypatch.setattr(coupled, "Z_CORRECTION_COST_RATIO", 0.0)
@@ -471,7 +471,8 @@ def test_hertz_crossings_of_one_infrastructure_share_the_operators_and_equal_sep
     """Two Hertzian crossings (different speeds) and a bonded one of one infrastructure with
     hanging sleepers, run with one operator cache: one factorisation serves all three, and each
     crossing equals its separate run bit for bit."""
-    import ttbsense.solver.coupled as coupled
+    import ttbsense.solver as solver
+    import ttbsense.solver.crossing as coupled
 
     scenarios = [_hanging_case("hertz", 0.001),
                  _hanging_case("hertz", 0.001, train={"preset": "Manchester_x1", "speed_km_h": 90}),
@@ -480,7 +481,7 @@ def test_hertz_crossings_of_one_infrastructure_share_the_operators_and_equal_sep
     def crossing(sc, infra=None, cache=None):
         model = build(sc, infra)
         infra = model.infrastructure
-        return infra, coupled.simulate(infra, model.train, model.profile, sc.solver,
+        return infra, solver.simulate(infra, model.train, model.profile, sc.solver,
                                        infra.bridge.dof_w, cache=cache)
 
     separate = [crossing(sc)[1] for sc in scenarios]

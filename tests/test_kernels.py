@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ttbsense.solver.kernels import _invert
+from ttbsense.solver.kernels import small_inverse
 
 
 @pytest.mark.parametrize("m", [1, 4, 32])
@@ -17,7 +17,7 @@ def test_invert_equals_numpy_inverse_with_pivoting(m):
         A[0, 0] = 0.0                               # a zero leading pivot
     expected = np.linalg.inv(A)
     got = A.copy()
-    _invert(got, np.zeros((m, 2 * m)))
+    small_inverse(got, np.zeros((m, 2 * m)))
     assert np.abs(got - expected).max() <= 1e-12 * np.abs(expected).max()
 
 
@@ -27,7 +27,7 @@ def test_band_solve_equals_a_dense_solve(n, kd):
     generic beyond), odd and even sizes, against numpy on the dense matrix."""
     import scipy.sparse as sp
 
-    from ttbsense.solver.banded import band_solve, factorize
+    from ttbsense.linalg.banded import band_solve, factorize
 
     rng = np.random.default_rng(n + kd)
     B = sp.random(n, n, density=0.5, random_state=rng, format="csr")
@@ -53,8 +53,8 @@ def test_band_solve_keeps_plain_sweeps_where_two_ahead_would_lose_digits():
 
     from ttbsense.scenario import Scenario
     from ttbsense.simulation import build, simulate
-    from ttbsense.solver.banded import TWO_AHEAD_MAX_GROWTH, band_solve, two_ahead_growth
-    from ttbsense.solver.coupled import infrastructure_operators
+    from ttbsense.linalg.banded import TWO_AHEAD_MAX_GROWTH, band_solve, two_ahead_growth
+    from ttbsense.solver.crossing import infrastructure_operators
     from ttbsense.solver.newmark import newmark_constants, scheme
 
     sc = Scenario.from_dict({

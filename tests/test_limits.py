@@ -12,25 +12,7 @@ from ttbsense.catalog import get_track, get_vehicle
 from ttbsense.scenario import Scenario
 from ttbsense.simulation import simulate
 
-G = 9.81
-L, E, I, MU = 25.0, 3.5e10, 1.3901, 18358.0     # VBI-2D beam (validation_oracles.md B.2)
-
-
-def beam_scenario(*, body, stiffness, wheel=0.0, damping=0.0, speed=25.0, length=L, n_el=50,
-                  interaction=True, after=0.0, fmax=500.0) -> Scenario:
-    return Scenario.from_dict({
-        "train": {"sprung_mass": {"body_mass_kg": body, "stiffness_N_m": stiffness,
-                                  "damping_Ns_m": damping, "wheel_mass_kg": wheel}, "speed_m_s": speed},
-        "track": {"preset": "none"},
-        "bridge": {"length_m": length, "supports": "simply_supported",
-                   "overrides": {"youngs_modulus_Pa": E, "second_moment_m4": I, "mass_kg_m": MU,
-                                 "damping_ratio": 0.0}},
-        "geometry": {"approach_length_m": 0, "after_length_m": after,
-                     "bridge_element_length_m": length / n_el},
-        "solver": {"interaction": interaction, "max_frequency_hz": fmax},
-        "output": {"sections_m": [length / 2]},
-    })
-
+from conftest import G, beam_scenario
 
 def test_tiny_sprung_mass_equals_moving_force():
     """(a) 1 kg body (vehicle frequency 2.65 Hz, as B.2), no wheel mass: the coupled run equals the
@@ -39,7 +21,7 @@ def test_tiny_sprung_mass_equals_moving_force():
     body = 1.0
     k = body * (2 * np.pi * 2.6507) ** 2
     kw = dict(body=body, stiffness=k, after=10.0)
-    coupled, forced = simulate(beam_scenario(**kw)), simulate(beam_scenario(interaction=False, **kw))
+    coupled, forced = simulate(beam_scenario(interaction=True, **kw)), simulate(beam_scenario(**kw))
     w_c, w_f = coupled.sections[0].disp_m, forced.sections[0].disp_m
     assert np.abs(w_c - w_f).max() <= 1e-4 * np.abs(w_f).max()
     veh = coupled.vehicles[0]
@@ -92,8 +74,8 @@ def test_stiff_suspension_equals_wheel_mass(speed):
     exercises the wheel inertia with its convective N'·v and N''·v² terms): midspan histories within
     0.5 % of the peak, while the moving force of the same weight is > 5 % away."""
     M = 50_000.0
-    as_wheel = simulate(beam_scenario(body=1.0, stiffness=1e3, wheel=M, speed=speed))
-    as_body = simulate(beam_scenario(body=M, stiffness=1e10, wheel=1.0, speed=speed))
+    as_wheel = simulate(beam_scenario(body=1.0, stiffness=1e3, wheel=M, speed=speed, interaction=True))
+    as_body = simulate(beam_scenario(body=M, stiffness=1e10, wheel=1.0, speed=speed, interaction=True))
     as_force = simulate(beam_scenario(body=1.0, stiffness=1e3, wheel=M, speed=speed, interaction=False))
     w_wheel, w_body, w_force = (r.sections[0].disp_m for r in (as_wheel, as_body, as_force))
     peak = np.abs(w_wheel).max()
@@ -165,7 +147,7 @@ def test_stiff_track_converges_further_with_a_resolving_step():
 
 
 def test_the_kernel_cache_is_dropped_when_any_compiled_source_changes(tmp_path):
-    from ttbsense.solver._kernel_cache import refresh
+    from ttbsense.kernel_cache import refresh
 
     (tmp_path / "solver" / "__pycache__").mkdir(parents=True)
     (tmp_path / "__pycache__").mkdir()
@@ -185,7 +167,7 @@ def test_the_kernel_cache_is_dropped_when_any_compiled_source_changes(tmp_path):
 
 
 def test_the_kernel_cache_watches_every_module_with_kernels():
-    from ttbsense.solver._kernel_cache import compiled_modules
+    from ttbsense.kernel_cache import compiled_modules
 
-    assert compiled_modules() == ["postprocess.py", "solver/banded.py", "solver/compliance.py",
+    assert compiled_modules() == ["linalg/banded.py", "linalg/compliance.py", "postprocess.py",
                                   "solver/hertz.py", "solver/kernels.py"]

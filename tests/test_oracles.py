@@ -20,36 +20,7 @@ from ttbsense.catalog import get_bridge, get_vehicle
 from ttbsense.scenario import Scenario
 from ttbsense.simulation import build, simulate
 
-G = 9.81
-# VBI-2D "Y-beam" (B.2) and its sprung vehicle.
-L, E, I, MU = 25.0, 3.5e10, 1.3901, 18358.0
-EI = E * I
-M_V, K_V = 5750.0, 1595e3
-P = M_V * G                                    # static wheel load of the vehicle (wheel mass 0)
-F1 = math.pi / (2 * L**2) * math.sqrt(EI / MU)  # first bending frequency [Hz]
-
-
-def beam_scenario(*, speed, n_el=50, supports="simply_supported", zeta=0.0, after=0.0,
-                  interaction=False, damping=0.0, fmax=500.0, dt=None, length=L, mu=MU,
-                  sections=None, irregularity=None, solver_extra=None) -> Scenario:
-    """Track-less beam with the VBI-2D sprung vehicle; interaction=False makes it a moving force P."""
-    solver = {"interaction": interaction, "max_frequency_hz": fmax, "dt_s": dt, **(solver_extra or {})}
-    data = {
-        "train": {"sprung_mass": {"body_mass_kg": M_V, "stiffness_N_m": K_V, "damping_Ns_m": damping,
-                                  "wheel_mass_kg": 0.0}, "speed_m_s": speed},
-        "track": {"preset": "none"},
-        "bridge": {"length_m": length, "supports": supports,
-                   "overrides": {"youngs_modulus_Pa": E, "second_moment_m4": I, "mass_kg_m": mu,
-                                 "damping_ratio": zeta}},
-        "geometry": {"approach_length_m": 0, "after_length_m": after,
-                     "bridge_element_length_m": length / n_el},
-        "solver": solver,
-        "output": {"sections_m": [length / 2] if sections is None else sections},
-    }
-    if irregularity is not None:
-        data["irregularity"] = irregularity
-    return Scenario.from_dict(data)
-
+from conftest import EI, F1, G, K_V, L, M_V, MU, P, beam_scenario
 
 def speed_for(alpha: float, f1: float = F1, length: float = L) -> float:
     """v = α·2·f1·L (B.1 speed parameter α = πv/(L ω1))."""

@@ -70,7 +70,7 @@ def scenario() -> Scenario:
 
 @pytest.fixture(scope="module")
 def result(scenario):
-    return simulate(scenario)
+    return simulate(scenario, record_track=True)
 
 
 @pytest.fixture(scope="module")
@@ -173,7 +173,12 @@ def test_contact_force_figures_show_the_zero_line_and_every_wheel(figures, resul
         assert len(wheels) == n_wheels
 
 
-def test_model_deformation_rerun_matches_the_result(result, figures):
+def test_model_deformation_needs_the_recorded_track(scenario):
+    with pytest.raises(ScenarioError, match="record_track=True"):
+        plots.model_deformation(simulate(scenario))
+
+
+def test_model_deformation_track_matches_the_result(result, figures):
     state = plots.track_response(result)
     np.testing.assert_allclose(state.bridge_w_m, result.bridge.disp_m.T, rtol=0, atol=1e-12)
     lay = result.infrastructure.layout

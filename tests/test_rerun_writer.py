@@ -18,6 +18,7 @@ from ttbsense.simulation import simulate  # noqa: E402
 from ttbsense.writers import rerun as rrd  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+ESCAPED_ID = "acc 2/top (ü)"          # an id whose entity path part needs escaping
 
 
 @pytest.fixture(autouse=True)
@@ -42,7 +43,8 @@ def result():
         "geometry": {"approach_length_m": 6, "after_length_m": 3},
         "sensors": {"layouts": ["drive_by", "bridge_shm"], "seed": 1,
                     "sensor": [{"id": "flaky_acc", "kind": "bridge_accelerometer", "x_m": 4.0,
-                                "dropout_probability": 0.1}]},
+                                "dropout_probability": 0.1},
+                               {"id": ESCAPED_ID, "kind": "bridge_accelerometer", "x_m": 8.0}]},
     }))
 
 
@@ -89,7 +91,7 @@ def test_sensor_channels_equal_the_observations(result, recording):
     assert any(np.isnan(o.noisy).any() for o in result.observations)     # dropouts are kept
     for obs in result.observations:
         path = rrd.sensor_entity(obs.spec)
-        assert path == f"/sensors/{obs.spec.family}/{obs.spec.id}"
+        assert path == f"/sensors/{obs.spec.family}/{rr.escape_entity_path_part(obs.spec.id)}"
         t_ns, values = column(data[path], "Scalars:scalars")
         np.testing.assert_array_equal(t_ns, np.round(obs.t_s * 1e9).astype(np.int64))
         si = static_value(data[path], "si_per_display_unit")[0]          # display unit → SI
@@ -261,10 +263,19 @@ def test_rerun_warning_is_an_error_even_without_strict_mode(result, tmp_path, mo
     assert list(tmp_path.iterdir()) == []
 
 
-def test_sensor_entities_match_the_parquet_sensor_table(result):
-    parquet = pytest.importorskip("ttbsense.writers.parquet")
-    for obs in result.observations:
-        assert rrd.sensor_entity(obs.spec) == parquet.entity_path(obs.spec)
+def test_the_dataset_names_the_entity_paths_of_the_recording_even_for_escaped_ids(result, recording):
+    from ttbsense.writers.entities import escape_part
+    from ttbsense.writers.parquet import sensors_table
+
+    for part in (ESCAPED_ID, "a\tb\nc", "x:y=1", "naïve-é.1_2", "😀", "\u0c15\u0c43", "back\\slash"):
+        assert escape_part(part) == rr.escape_entity_path_part(part)
+    specs = [o.spec for o in result.observations]
+    table = sensors_table(specs, {o.spec.id: len(o.t_s) for o in result.observations}).to_pylist()
+    paths = {row["sensor_id"]: row["rerun_entity_path"] for row in table}
+    assert paths[ESCAPED_ID] != f"/sensors/accel/{ESCAPED_ID}"          # it was escaped
+    recorded = set(chunks(recording))
+    for spec in specs:
+        assert paths[spec.id] == rrd.sensor_entity(spec) and paths[spec.id] in recorded
 
 
 def test_arguments_are_checked(result, tmp_path):

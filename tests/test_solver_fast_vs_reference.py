@@ -30,7 +30,7 @@ def test_fast_solver_equals_full_reassembly(solver, monkeypatch):
     """Each option, and the second solve per step that replaces the stored-column correction
     when that costs more (long trains)."""
     if solver == "second solve":
-        import ttbsense.solver.coupled as coupled
+        import ttbsense.solver.crossing as coupled
 
         monkeypatch.setattr(coupled, "Z_CORRECTION_COST_RATIO", 0.0)
         solver = {}

@@ -49,7 +49,7 @@ from .ownership import claim, fingerprint, locked, write_marker
 from .storage import Store
 from .errors import ScenarioError, check_keys, require, unknown_name
 from .scenario import Scenario
-from .writers.parquet import (Crossing, _write, crossings_table, dataset_card, signals_table,
+from .writers.parquet import (Crossing, write_table, crossings_table, dataset_card, signals_table,
                               split_label_states, write_metadata)
 
 log = logging.getLogger(__name__)
@@ -536,7 +536,7 @@ def run_task(task: Task, runner=None):
 
     ``runner``: a `simulation.CrossingRunner` shared with the neighbouring tasks, so tasks of
     one bridge state reuse its model and factorisations."""
-    from .sensors import observe_realisations
+    from .sensors.chain import observe_realisations
     from .simulation import CrossingRunner
 
     try:
@@ -590,9 +590,9 @@ def run_tasks(tasks: list[Task], output: PartOutput | None = None) -> list:
         store, name = Store(output.root), part_name(tasks)
         specs = done[0].result.scenario.sensors
         labels = crossings_table(done)
-        _write(signals_table(done, specs, output.n_samples, labels), store,
-               part_path("signals", name), output.card, _lists(specs))
-        _write(labels, store, part_path("labels", name), output.card)
+        write_table(signals_table(done, specs, output.n_samples, labels), store,
+                    part_path("signals", name), output.card, _lists(specs))
+        write_table(labels, store, part_path("labels", name), output.card)
     return [o if isinstance(o, str) else None for o in outs]
 
 
@@ -783,7 +783,7 @@ def _finish(recipe: Recipe, store: Store, scenario: Scenario, n_samples, manifes
     def flush(split: str, final: bool = False) -> None:
         rows = pa.concat_tables(pending[split], promote_options="permissive") if pending[split] else None
         while rows is not None and (rows.num_rows >= rows_per_file or (final and rows.num_rows)):
-            _write(rows.slice(0, rows_per_file), store,
+            write_table(rows.slice(0, rows_per_file), store,
                    f"data/{split}-{written[split]:05d}-of-{n_files[split]:05d}.parquet", card, _lists(specs))
             written[split] += 1
             rows = rows.slice(rows_per_file)

@@ -190,7 +190,7 @@ def catalog_entries(kind: str) -> list[tuple[str, str, str]]:
         return [(n, f"wavelengths {p.min_wavelength_m:g}–{p.max_wavelength_m:g} m, band r.m.s. "
                     f"{p.rms_m() * 1e3:.3g} mm; {p.formula}", p.source) for n, p in catalog.PSDS.items()]
     if kind == "sensors":
-        from .sensors import PRESETS
+        from .sensors.presets import PRESETS
 
         return [(n, f"{s.kind}, {s.rate_hz:g} Hz" + (f", ±{s.range:g} {s.unit}" if math.isfinite(s.range)
                                                        else "") + (f", {s.bits} bits" if s.bits else ""),
@@ -208,7 +208,8 @@ def _catalog(args) -> int:
             if args.sources or args.kind:
                 print(f"      source: {source}")
         if kind == "sensors":
-            from .sensors import KINDS, LAYOUTS
+            from .sensors.layouts import LAYOUTS
+            from .sensors.spec import KINDS
 
             print("  layouts ([sensors] layouts = [...]):")
             for n, f in LAYOUTS.items():

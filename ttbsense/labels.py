@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from .catalog import axle_layout
-from .damage import AddedMass, Crack, StiffnessLoss, SupportChange
+from .damage.bridge import AddedMass, Crack, StiffnessLoss, SupportChange
 from .scenario import Scenario
 
 

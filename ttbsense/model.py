@@ -20,7 +20,7 @@ import scipy.sparse.linalg as spla
 
 from .catalog.bridges import BridgeSpec
 from .catalog.tracks import TrackSpec
-from .damage import SupportChange, breakpoints, refine, section_properties
+from .damage.bridge import SupportChange, breakpoints, refine, section_properties
 from .errors import ScenarioError
 from .fe.assembly import Triplets, constrain, rayleigh_coefficients
 from .fe.beam import Beam
@@ -358,3 +358,8 @@ def _assemble(layout: Layout, bridge_spec: BridgeSpec, track: TrackSpec | None,
         hanging_gap_m=h_gap,
         hanging_stiffness_factor=h_factor,
     )
+
+
+def static_stiffness(infra: Infrastructure) -> sp.csr_matrix:
+    """K₀ = K with unit diagonal entries at the fixed DOFs (whose rows and columns are zero)."""
+    return (infra.stiffness + sp.diags(infra.fixed.astype(float))).tocsr()

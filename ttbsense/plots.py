@@ -32,7 +32,7 @@ from matplotlib.ticker import MaxNLocator
 from matplotlib.lines import Line2D
 
 from .atomic import atomic_path
-from .damage import AddedMass, Crack, StiffnessLoss, SupportChange
+from .damage.bridge import AddedMass, Crack, StiffnessLoss, SupportChange
 from .errors import ScenarioError, unknown_name
 
 STYLE = {
@@ -791,22 +791,8 @@ def section_histories(result) -> Figure:
 # ----------------------------------------------------------------------------- deformation
 
 
-@dataclass(frozen=True, eq=False)
-class TrackState:
-    """Displacement histories (nt, n) of every rail, sleeper, ballast and bridge w DOF."""
-
-    rail_x_m: np.ndarray
-    rail_w_m: np.ndarray
-    sleeper_x_m: np.ndarray
-    sleeper_w_m: np.ndarray
-    ballast_x_m: np.ndarray
-    ballast_w_m: np.ndarray
-    bridge_x_m: np.ndarray         # track coordinate
-    bridge_w_m: np.ndarray
-
-
 def _scenario_as_run(result):
-    """The result's scenario with the irregularity seed actually drawn (for a reproducible re-run)."""
+    """The result's scenario with the irregularity seed actually drawn (its profile regenerated)."""
     sc = result.scenario
     irr = sc.irregularity
     if irr.seed is None and result.irregularity_seed is not None:
@@ -814,31 +800,16 @@ def _scenario_as_run(result):
     return sc
 
 
-def track_response(result) -> TrackState:
-    """Re-run the crossing recording the whole track (rail, sleepers, ballast) and the bridge.
-
-    Results record only the bridge DOFs; the re-run is the same deterministic integration (the
-    same seed), so its bridge history equals ``result.bridge.disp_m``. Cached on the result.
-    """
-    key = "plots.track_response"
-    if key in result._cache:
-        return result._cache[key]
-    from .simulation import build
-    from .solver.coupled import simulate as integrate_crossing
-
-    sc = _scenario_as_run(result)
-    model = build(sc)
-    infra = model.infrastructure
-    x = infra.dof_x_m
-    rail_w = infra.rail.dof_w if infra.rail is not None else np.zeros(0, int)
-    groups = [rail_w, np.asarray(infra.sleeper_dofs, int), np.asarray(infra.ballast_dofs, int),
-              infra.bridge.dof_w]
-    raw = integrate_crossing(infra, model.train, model.profile, sc.solver, np.concatenate(groups))
-    ends = np.cumsum([0] + [len(g) for g in groups])
-    u = [raw.u[:, a:b] for a, b in zip(ends[:-1], ends[1:])]
-    state = TrackState(x[groups[0]], u[0], x[groups[1]], u[1], x[groups[2]], u[2], x[groups[3]], u[3])
-    result._cache[key] = state
-    return state
+def track_response(result):
+    """The whole track's displacement histories (`result.TrackFields`: rail, sleepers, ballast,
+    bridge) of a result
+    solved with ``simulate(scenario, record_track=True)``; results record only the bridge DOFs
+    unless asked."""
+    if result.track_fields is None:
+        raise ScenarioError("plots: model_deformation needs the whole track's response; run "
+                            "ttbsense.simulate(scenario, record_track=True), or pass the scenario "
+                            "to save_figures")
+    return result.track_fields
 
 
 @_styled
@@ -1084,7 +1055,8 @@ def save_figures(result_or_scenario, names: str | Iterable[str] | None, out_dir:
     names = figure_names(names)
     obj = result_or_scenario
     if not isinstance(obj, Result) and any(n not in NEEDS_NO_RUN for n in names):
-        obj = simulate(obj.scenario if isinstance(obj, Model) else obj)
+        obj = simulate(obj.scenario if isinstance(obj, Model) else obj,
+                       record_track="model_deformation" in names)
     scenario = _scenario_of(obj)
     out_dir = Path(out_dir)
     paths = []
@@ -1097,5 +1069,5 @@ def save_figures(result_or_scenario, names: str | Iterable[str] | None, out_dir:
     return paths
 
 
-__all__ = ["FIGURES", "NEEDS_NO_RUN", "STYLE", "TrackState", "figure_names", "save_figures",
+__all__ = ["FIGURES", "NEEDS_NO_RUN", "STYLE", "figure_names", "save_figures",
            "track_response", "sensor_signals", *FIGURES]

@@ -1,4 +1,5 @@
-"""Bridge fields from nodal histories: bending moment, shear, quasi-static response, sections.
+"""Bridge fields from nodal histories: bending moment, shear and the quasi-static response (the
+probe rows that read a field at a point are in `fe.probes`).
 
 Bending moment M = EI·w'' (sagging positive) and shear V = EI·w''' from each element's end
 values, averaged at interior nodes (TTB-2D BM/Shear_calc_mode = 1).
@@ -10,11 +11,9 @@ import numba
 import numpy as np
 
 from .fe.beam import Beam
-from .fe.elements import hermite
-from .model import Infrastructure
-from .solver.banded import factorize, narrow_ordering
-from .solver.compliance import compliance_rows
-from .solver.coupled import static_stiffness
+from .linalg.banded import factorize, narrow_ordering
+from .linalg.compliance import compliance_rows
+from .model import Infrastructure, static_stiffness
 
 
 @numba.njit(cache=True)
@@ -108,25 +107,3 @@ def quasi_static_bridge(infra: Infrastructure, dofs: np.ndarray, N: np.ndarray, 
     _superpose(influence, np.ascontiguousarray(dofs), np.ascontiguousarray(N * loads_N[None, :, None]), out)
     nb = infra.bridge.n_nodes
     return out[:, :nb].T, out[:, nb:].T
-
-
-def hermite_weights(beam: Beam, x_m: float, derivative: int = 0) -> tuple[int, np.ndarray]:
-    """(element, its 4 Hermite weights) of the FE interpolation at track position x (or of its
-    x-derivative)."""
-    elem, xi, _ = beam.locate(np.array([x_m]))
-    return int(elem[0]), hermite(xi, beam.element_length_m[elem], derivative)[0]
-
-
-def hermite_at(beam: Beam, x_m: float, w: np.ndarray, theta: np.ndarray,
-               derivative: int = 0, weights: tuple | None = None) -> np.ndarray:
-    """FE (Hermite) interpolation at track position x of a nodal field given as w, θ (n_nodes, nt),
-    or of its x-derivative (``weights``: `hermite_weights` of x, if at hand)."""
-    e, N = weights or hermite_weights(beam, x_m, derivative)
-    return N[0] * w[e] + N[1] * theta[e] + N[2] * w[e + 1] + N[3] * theta[e + 1]
-
-
-def linear_at(node_x: np.ndarray, x_m: float, field: np.ndarray) -> np.ndarray:
-    """Linear interpolation between nodes of a nodal field (n_nodes, nt) at x (TTB-2D B58)."""
-    j = int(np.clip(np.searchsorted(node_x, x_m, side="right") - 1, 0, len(node_x) - 2))
-    f = (x_m - node_x[j]) / (node_x[j + 1] - node_x[j])
-    return (1 - f) * field[j] + f * field[j + 1]

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .fe.modes import lowest_frequencies_hz
+from .linalg.modes import lowest_frequencies_hz
 from .model import Infrastructure
 
 @dataclass(frozen=True, eq=False)
@@ -112,6 +112,21 @@ class SleeperResponse:
 
 
 @dataclass(frozen=True, eq=False)
+class TrackFields:
+    """Displacement histories (nt, n) [m] of every rail, sleeper, ballast and bridge w DOF, at
+    their track coordinates x [m] (``simulate(..., record_track=True)``)."""
+
+    rail_x_m: np.ndarray
+    rail_w_m: np.ndarray
+    sleeper_x_m: np.ndarray
+    sleeper_w_m: np.ndarray
+    ballast_x_m: np.ndarray
+    ballast_w_m: np.ndarray
+    bridge_x_m: np.ndarray
+    bridge_w_m: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
 class Result:
     """A crossing's response."""
 
@@ -131,6 +146,7 @@ class Result:
     active_set_passes_max: int = 0
     track: dict = field(default_factory=dict)     # extra recorded track DOFs: dofs, u, v, a
     observations: tuple = ()                      # sensor observations (ttbsense.sensors)
+    track_fields: TrackFields | None = None       # the whole track, if recorded (record_track)
     _cache: dict = field(default_factory=dict, repr=False)
 
     @property

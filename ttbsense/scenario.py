@@ -16,15 +16,16 @@ from .catalog import (
     BridgeSpec, SprungMassSpec, Support, TrackSpec, VehicleSpec, continuous, fixed_fixed, get_bridge, get_psd,
     get_track, get_train, get_vehicle, simply_supported,
 )
-from .damage import SupportChange, damage_from_dict
-from .defects import defect_from_dict
+from .damage.bridge import SupportChange, damage_from_dict
+from .damage.rail_wheel import defect_from_dict
+from .damage.track import hanging_from_dict
 from .environment import Environment, with_payload
 from .errors import ScenarioError, check_keys, file_name, require, unknown_name
 from .geometry import snapped_bridge_length_m
+from .sensors.layouts import layout
+from .sensors.presets import sensor_from_dict
+from .settings import SCHEMES, MeshSettings, SolverSettings
 from .tomlfile import read_toml
-from .track_defects import hanging_from_dict
-from .solver.coupled import SolverSettings
-from .solver.newmark import SCHEMES
 
 TRACKLESS = "none"  # track preset for wheels running directly on the bridge beam
 
@@ -53,28 +54,6 @@ class Irregularity:
 
 
 @dataclass(frozen=True)
-class Geometry:
-    """Lengths and mesh density (TTB-2D §2: approach and after lengths snap to sleepers)."""
-
-    approach_length_m: float = 30.0
-    after_length_m: float = 30.0
-    rail_elements_per_sleeper: int = 2
-    bridge_elements_per_sleeper: int = 2
-    bridge_element_length_m: float = 0.5     # track-less mode only
-    reduced_track: bool = False              # TTB-2D "redux": no track under the train at t = 0
-
-    def __post_init__(self):
-        for name in ("approach_length_m", "after_length_m"):
-            v = getattr(self, name)
-            require(isinstance(v, (int, float)) and 0 <= v < math.inf, f"geometry.{name}", v, ">= 0")
-        for name in ("rail_elements_per_sleeper", "bridge_elements_per_sleeper"):
-            v = getattr(self, name)
-            require(isinstance(v, int) and v >= 1, f"geometry.{name}", v, "an integer >= 1")
-        require(self.bridge_element_length_m > 0, "geometry.bridge_element_length_m",
-                self.bridge_element_length_m, "> 0")
-
-
-@dataclass(frozen=True)
 class Scenario:
     """One crossing: train, speed, track (None = track-less), bridge, profile, mesh and solver."""
 
@@ -83,13 +62,13 @@ class Scenario:
     bridge: BridgeSpec
     track: TrackSpec | None
     irregularity: Irregularity = Irregularity()
-    geometry: Geometry = Geometry()
+    geometry: MeshSettings = MeshSettings()
     solver: SolverSettings = SolverSettings()
     sections_m: tuple[float, ...] = ()
     sleepers_from_bridge: tuple[int, ...] = ()  # extra sleepers whose support force is recorded
-    damage: tuple = ()                          # bridge damage (ttbsense.damage)
-    hanging_sleepers: tuple = ()                # track defects (ttbsense.track_defects)
-    defects: tuple = ()                         # rail and wheel defects (ttbsense.defects)
+    damage: tuple = ()                          # bridge damage (ttbsense.damage.bridge)
+    hanging_sleepers: tuple = ()                # track defects (ttbsense.damage.track)
+    defects: tuple = ()                         # rail and wheel defects (ttbsense.damage.rail_wheel)
     environment: Environment = Environment()
     sensors: tuple = ()                         # ttbsense.sensors.SensorSpec
     sensor_seed: int | None = None
@@ -200,8 +179,8 @@ def _fields(cls) -> frozenset[str]:
 #: The keys each scenario table accepts (dotted table path -> keys): the parser checks against
 #: these and ``ttbsense.schema`` documents exactly these. Tables that mirror a dataclass take its
 #: fields. Tables in lists have their keys where they are parsed: ``track.hanging_sleepers``
-#: (ttbsense.track_defects), ``track.defects`` (ttbsense.defects), ``bridge.damage``
-#: (ttbsense.damage) and ``sensors.sensor`` (ttbsense.sensors.spec.FIELDS).
+#: (ttbsense.damage.track), ``track.defects`` (ttbsense.damage.rail_wheel), ``bridge.damage``
+#: (ttbsense.damage.bridge) and ``sensors.sensor`` (ttbsense.sensors.spec.FIELDS).
 TABLE_KEYS: dict[str, frozenset[str]] = {
     "scenario": frozenset(_SECTIONS),
     "train": frozenset({"preset", "vehicles", "sprung_mass", "speed_km_h", "speed_m_s", "overrides",
@@ -214,7 +193,7 @@ TABLE_KEYS: dict[str, frozenset[str]] = {
     "bridge.supports": frozenset({"x_m", "vertical", "rotational"}),
     "bridge.overrides": _fields(BridgeSpec) - {"supports", "length_m"},
     "irregularity": _fields(Irregularity),
-    "geometry": _fields(Geometry),
+    "geometry": _fields(MeshSettings),
     "solver": _fields(SolverSettings),
     "output": frozenset({"sections_m", "sleepers_from_bridge"}),
     "environment": _fields(Environment),
@@ -318,7 +297,7 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
     irr = _table(data, "irregularity", TABLE_KEYS["irregularity"])
     if irr.get("file") and base_dir is not None and not Path(irr["file"]).is_absolute():
         irr["file"] = str((base_dir / irr["file"]).resolve())
-    geometry = Geometry(**_table(data, "geometry", TABLE_KEYS["geometry"]))
+    geometry = MeshSettings(**_table(data, "geometry", TABLE_KEYS["geometry"]))
     sol = _table(data, "solver", TABLE_KEYS["solver"])
     if "newmark" in sol and sol["newmark"] not in SCHEMES:
         raise unknown_name("solver.newmark", sol["newmark"], SCHEMES)
@@ -340,8 +319,6 @@ def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
 
 def _with_sensors(scenario: Scenario, table: dict) -> Scenario:
     """Add the sensors of ``[sensors]``: named layouts, then individual ``[[sensors.sensor]]``."""
-    from .sensors import layout, sensor_from_dict
-
     names = table.get("layouts", [])
     names = [names] if isinstance(names, str) else names
     sensors = [s for name in names for s in layout(name, scenario)]

@@ -1,7 +1,7 @@
 """The scenario schema: every key a scenario accepts, derived from the parser's own definitions.
 
 The keys of each table are the ones the parser checks against: ``ttbsense.scenario.TABLE_KEYS``
-(itself built from the dataclasses ``Irregularity``, ``Geometry``, ``SolverSettings``,
+(itself built from the dataclasses ``Irregularity``, ``MeshSettings``, ``SolverSettings``,
 ``Environment`` and the catalog specs), the damage, defect and hanging-sleeper dataclasses and the
 sensor fields. Types and defaults come from the dataclass fields, units from the name suffix,
 allowed names from the catalogs and registries. What the code cannot say (what a key does and where
@@ -642,12 +642,14 @@ class Key:
 def _names() -> dict[str, tuple[str, ...]]:
     """Valid names of the name-valued keys, from the catalogs and registries."""
     from .catalog import BRIDGES, PSDS, TRACKS, TRAINS, VEHICLES
-    from .damage import DAMAGE_TYPES
-    from .defects import DEFECTS
+    from .damage.bridge import DAMAGE_TYPES
+    from .damage.rail_wheel import DEFECTS
     from .environment import LAWS
     from .scenario import TRACKLESS
-    from .sensors import KINDS, LAYOUTS, PRESETS
-    from .solver.newmark import SCHEMES
+    from .sensors.layouts import LAYOUTS
+    from .sensors.presets import PRESETS
+    from .sensors.spec import KINDS
+    from .settings import SCHEMES
 
     return {
         "train.preset": tuple(TRAINS), "train.vehicles": tuple(VEHICLES),
@@ -665,13 +667,13 @@ def _tables() -> list[tuple[str, list[str], object, object, str]]:
     """(table path, its keys in order, dataclass giving types/defaults, preset giving defaults, what
     defines the key set), in the order of the reference."""
     from .catalog import BRIDGES, TRACKS, VEHICLES, BridgeSpec, SprungMassSpec, TrackSpec, VehicleSpec
-    from .damage import DAMAGE_TYPES
-    from .defects import DEFECTS
+    from .damage.bridge import DAMAGE_TYPES
+    from .damage.rail_wheel import DEFECTS
     from .environment import Environment
-    from .scenario import TABLE_KEYS, Geometry, Irregularity
+    from .scenario import TABLE_KEYS, Irregularity
+    from .settings import MeshSettings, SolverSettings
     from .sensors.spec import FIELDS, SensorSpec
-    from .solver.coupled import SolverSettings
-    from .track_defects import HangingSleepers
+    from .damage.track import HangingSleepers
 
     def ordered(table: str, keys, cls=None) -> list[str]:
         keys = set(keys)
@@ -693,24 +695,24 @@ def _tables() -> list[tuple[str, list[str], object, object, str]]:
             ("bridge", None, None), ("bridge.supports", None, None),
             ("bridge.overrides", BridgeSpec, ("Xia2003_50m", BRIDGES["Xia2003_50m"])),
             ("bridge.damage[]", None, None),
-            ("irregularity", Irregularity, None), ("geometry", Geometry, None),
+            ("irregularity", Irregularity, None), ("geometry", MeshSettings, None),
             ("solver", SolverSettings, None), ("output", None, None), ("environment", Environment, None),
             ("sensors", None, None), ("sensors.sensor[]", SensorSpec, None)):
         if table == "track.hanging_sleepers[]":
             out.append((table, ordered(table, fields_of(HangingSleepers), cls), cls, None,
-                        "the fields of `ttbsense.track_defects.HangingSleepers`"))
+                        "the fields of `ttbsense.damage.track.HangingSleepers`"))
         elif table == "track.defects[]":
-            out.append((table, ["type"], None, None, "`type`, one of `ttbsense.defects.DEFECTS`"))
+            out.append((table, ["type"], None, None, "`type`, one of `ttbsense.damage.rail_wheel.DEFECTS`"))
             for kind, dcls in DEFECTS.items():
                 t = f"track.defects[{kind}]"
                 out.append((t, ordered(t, fields_of(dcls), dcls), dcls, None,
-                            f"the fields of `ttbsense.defects.{dcls.__name__}`"))
+                            f"the fields of `ttbsense.damage.rail_wheel.{dcls.__name__}`"))
         elif table == "bridge.damage[]":
-            out.append((table, ["type"], None, None, "`type`, one of `ttbsense.damage.DAMAGE_TYPES`"))
+            out.append((table, ["type"], None, None, "`type`, one of `ttbsense.damage.bridge.DAMAGE_TYPES`"))
             for kind, dcls in DAMAGE_TYPES.items():
                 t = f"bridge.damage[{kind}]"
                 out.append((t, ordered(t, fields_of(dcls), dcls), dcls, None,
-                            f"the fields of `ttbsense.damage.{dcls.__name__}`"))
+                            f"the fields of `ttbsense.damage.bridge.{dcls.__name__}`"))
         elif table == "sensors.sensor[]":
             out.append((table, ordered(table, FIELDS, cls), cls, None,
                         "`ttbsense.sensors.spec.FIELDS` (the fields of `SensorSpec`)"))

@@ -14,13 +14,15 @@ from .geometry import Layout, track_layout, trackless_layout
 from .errors import ScenarioError
 from .irregularity import Profile, load_profile, smooth_profile, synthesize_profile
 from .model import Infrastructure, build_infrastructure
-from .postprocess import (hermite_at, hermite_weights, linear_at, moment_and_shear, quasi_static_bridge,
-                          static_influence)
-from .result import BridgeResponse, Result, SectionResponse, SleeperResponse, VehicleResponse
+from .fe.probes import hermite_at, hermite_weights, linear_at
+from .postprocess import moment_and_shear, quasi_static_bridge, static_influence
+from .result import (BridgeResponse, Result, SectionResponse, SleeperResponse, TrackFields,
+                     VehicleResponse)
 from .scenario import Scenario
 from .sensors.chain import observe
 from .sensors.quantities import track_dofs, validate
-from .solver.coupled import RawResponse, Train, simulate as integrate_crossing
+from .solver import simulate as integrate_crossing
+from .solver.crossing import RawResponse, Train
 from .vehicle import vehicle_frequencies_hz, vehicle_model
 
 log = logging.getLogger(__name__)
@@ -84,9 +86,11 @@ def infrastructure_key(scenario: Scenario) -> str:
                  scenario.hanging_sleepers, scenario.solver.ttb2d_compat))
 
 
-def simulate(scenario: Scenario, *, observe_sensors: bool = True) -> Result:
-    """Run one crossing and post-process every output (and sample its sensors, unless told not)."""
-    return _simulate(scenario, observe_sensors, None, {})
+def simulate(scenario: Scenario, *, observe_sensors: bool = True, record_track: bool = False) -> Result:
+    """Run one crossing and post-process every output (and sample its sensors, unless told not);
+    ``record_track``: also keep the whole track's displacements (`Result.track_fields`, for
+    `plots.model_deformation`)."""
+    return _simulate(scenario, observe_sensors, None, {}, record_track=record_track)
 
 
 class CrossingRunner:
@@ -114,7 +118,7 @@ class CrossingRunner:
 
 
 def _simulate(scenario: Scenario, observe_sensors: bool, infra: Infrastructure | None,
-              cache: dict, quasi_static: bool = True) -> Result:
+              cache: dict, quasi_static: bool = True, record_track: bool = False) -> Result:
     start = time.perf_counter()
     model = build(scenario, infra)
     built = time.perf_counter()
@@ -124,12 +128,15 @@ def _simulate(scenario: Scenario, observe_sensors: bool, infra: Infrastructure |
     sensor_dofs = np.unique(np.concatenate(
         [np.zeros(0, int)] + [track_dofs(spec, infra) for spec in scenario.sensors])).astype(int)
     monitored = infra.sleeper_support_dofs[monitored_sleepers(infra, scenario.sleepers_from_bridge)]
-    record = np.concatenate([infra.bridge.dof_w, infra.bridge.dof_theta, monitored.ravel(), sensor_dofs])
+    groups = _track_groups(infra) if record_track else []
+    record = np.concatenate([infra.bridge.dof_w, infra.bridge.dof_theta, monitored.ravel(), sensor_dofs,
+                             *groups])
     raw = integrate_crossing(infra, model.train, model.profile, scenario.solver, record, cache)
     solved = time.perf_counter()
     if quasi_static and "static_influence" not in cache:
         cache["static_influence"] = static_influence(infra)
-    result = _package(model, raw, start, sensor_dofs, cache.get("static_influence"), quasi_static)
+    result = _package(model, raw, start, sensor_dofs, cache.get("static_influence"), quasi_static,
+                      groups)
     if scenario.sensors and observe_sensors:
         result = dataclasses.replace(result, observations=observe(result, scenario.sensors,
                                                                   scenario.sensor_seed))
@@ -154,9 +161,27 @@ def monitored_sleepers(infra: Infrastructure, extra_from_bridge=()) -> np.ndarra
     return np.unique(idx[(idx >= 0) & (idx < n)]).astype(int)
 
 
-def _track_records(raw: RawResponse, dofs: np.ndarray) -> dict:
-    k = len(dofs)
-    cols = slice(raw.u.shape[1] - k, raw.u.shape[1])
+def _track_groups(infra: Infrastructure) -> list[np.ndarray]:
+    """DOFs of the whole track's w: rail, sleepers, ballast and bridge (`TrackFields`)."""
+    rail_w = infra.rail.dof_w if infra.rail is not None else np.zeros(0, int)
+    return [np.asarray(rail_w, int), np.asarray(infra.sleeper_dofs, int),
+            np.asarray(infra.ballast_dofs, int), np.asarray(infra.bridge.dof_w, int)]
+
+
+def _track_fields(infra: Infrastructure, raw: RawResponse, groups: list) -> TrackFields | None:
+    """The recorded whole-track columns (the last of ``raw.u``) as `TrackFields`."""
+    if not groups:
+        return None
+    x = infra.dof_x_m
+    ends = raw.u.shape[1] - sum(len(g) for g in groups) + np.cumsum([0] + [len(g) for g in groups])
+    u = [raw.u[:, a:b] for a, b in zip(ends[:-1], ends[1:])]
+    return TrackFields(x[groups[0]], u[0], x[groups[1]], u[1], x[groups[2]], u[2], x[groups[3]], u[3])
+
+
+def _track_records(raw: RawResponse, dofs: np.ndarray, after: int = 0) -> dict:
+    """The sensors' track DOFs: the ``len(dofs)`` columns before the last ``after``."""
+    end = raw.u.shape[1] - after
+    cols = slice(end - len(dofs), end)
     return {"dofs": dofs, "u": raw.u[:, cols], "v": raw.v[:, cols], "a": raw.a[:, cols]}
 
 
@@ -208,7 +233,7 @@ def _section(beam, x: float, x0: float, bridge: BridgeResponse, raw: RawResponse
 
 
 def _package(model: Model, raw: RawResponse, start: float, sensor_dofs=np.zeros(0, int),
-             influence: np.ndarray | None = None, quasi_static: bool = True) -> Result:
+             influence: np.ndarray | None = None, quasi_static: bool = True, groups=()) -> Result:
     infra = model.infrastructure
     beam = infra.bridge
     nb = beam.n_nodes
@@ -248,5 +273,6 @@ def _package(model: Model, raw: RawResponse, start: float, sensor_dofs=np.zeros(
         irregularity_seed=model.profile.seed,
         sleepers=_sleepers(infra, raw, model.layout.n_approach_sleepers,
                            model.scenario.sleepers_from_bridge),
-        track=_track_records(raw, sensor_dofs),
+        track=_track_records(raw, sensor_dofs, sum(len(g) for g in groups)),
+        track_fields=_track_fields(infra, raw, list(groups)),
         active_set_passes_max=int(raw.active_set_passes.max()))

@@ -36,7 +36,7 @@ def run(out: Path, fast: bool = False) -> dict:
     scenario = load_scenario(SCENARIO)
     if fast:
         scenario = Scenario.from_dict(merged(scenario.source, FAST))
-    result = simulate(scenario)
+    result = simulate(scenario, record_track=not fast)   # the whole track: model_deformation
     s = result.summary()
     b, sec, veh = s["bridge"], s["sections"][0], s["vehicles"][0]
     print(f"{scenario.name}: {result.n_steps} steps of {result.dt_s * 1e3:.3f} ms, {result.n_dofs} DOFs")

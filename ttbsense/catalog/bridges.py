@@ -6,7 +6,7 @@ import math
 import numbers
 from dataclasses import dataclass
 
-from ttbsense.catalog.vehicles import POSITIVE, RATIO, _check_fields, _replace
+from ttbsense.catalog.fields import POSITIVE, RATIO, check_fields, replace_fields
 from ttbsense.errors import ScenarioError, require, unknown_name
 
 #: Support stiffness: math.inf = rigid, 0 = free, > 0 = spring.
@@ -27,7 +27,7 @@ class Support:
         self._validate("support")
 
     def _validate(self, label: str) -> None:
-        _check_fields(self, label, {"x_m": _FINITE, "vertical_stiffness_N_m": _STIFFNESS,
+        check_fields(self, label, {"x_m": _FINITE, "vertical_stiffness_N_m": _STIFFNESS,
                                     "rotational_stiffness_Nm_rad": _STIFFNESS})
 
 
@@ -47,7 +47,7 @@ class BridgeSpec:
 
     def __post_init__(self):
         require(isinstance(self.name, str) and self.name != "", "bridge.name", self.name, "a non-empty string")
-        _check_fields(self, "bridge", {"length_m": POSITIVE, "youngs_modulus_Pa": POSITIVE,
+        check_fields(self, "bridge", {"length_m": POSITIVE, "youngs_modulus_Pa": POSITIVE,
                                        "second_moment_m4": POSITIVE, "mass_kg_m": POSITIVE,
                                        "damping_ratio": RATIO})
         sups = self.supports
@@ -75,7 +75,7 @@ class BridgeSpec:
 
     def with_(self, **changes) -> BridgeSpec:
         """Copy with some fields changed (validated). Supports are not moved when length_m changes."""
-        return _replace(self, "bridge", changes)
+        return replace_fields(self, "bridge", changes)
 
 
 def _length(length_m) -> float:

@@ -12,9 +12,8 @@ from dataclasses import dataclass
 from functools import partial
 
 import numpy as np
-from scipy import integrate
 
-from ttbsense.catalog.vehicles import POSITIVE, _check_fields
+from ttbsense.catalog.fields import POSITIVE, check_fields
 from ttbsense.errors import require, unknown_name
 
 
@@ -32,7 +31,7 @@ class IrregularityPSD:
     def __post_init__(self):
         label = f"psd {self.name!r}"
         require(callable(self.density), f"{label}.density", self.density, "a callable S(n)")
-        _check_fields(self, label, {"min_wavelength_m": POSITIVE, "max_wavelength_m": POSITIVE})
+        check_fields(self, label, {"min_wavelength_m": POSITIVE, "max_wavelength_m": POSITIVE})
         require(self.max_wavelength_m > self.min_wavelength_m, f"{label}.max_wavelength_m",
                 self.max_wavelength_m, f"> min_wavelength_m = {self.min_wavelength_m!r}")
 
@@ -63,6 +62,8 @@ class IrregularityPSD:
             require(0 < delta_n_cycles_m <= hi, "delta_n_cycles_m", delta_n_cycles_m, f"0 < value <= {hi!r}")
             n = np.arange(1, int(hi / delta_n_cycles_m) + 2) * delta_n_cycles_m
             return math.sqrt(float(np.sum(self.band_density(n))) * delta_n_cycles_m)
+        from scipy import integrate
+
         edges = np.geomspace(lo, hi, 33)
         f = lambda n: float(self.density(np.asarray(n, float)))  # noqa: E731
         return math.sqrt(sum(integrate.quad(f, a, b, epsabs=0.0, epsrel=1e-10, limit=200)[0]

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ttbsense.catalog.vehicles import NON_NEGATIVE, POSITIVE, RATIO, _check_fields, _replace
+from ttbsense.catalog.fields import NON_NEGATIVE, POSITIVE, RATIO, check_fields, replace_fields
 from ttbsense.errors import require, unknown_name
 
 
@@ -55,7 +55,7 @@ class TrackSpec:
             rules.setdefault(f, NON_NEGATIVE)
         rules[f"{active}_stiffness_N_m"] = (POSITIVE[0], f"finite > 0 (ballast_on_bridge={self.ballast_on_bridge})")
         rules["rail_damping_ratio"] = RATIO
-        _check_fields(self, "track", rules)
+        check_fields(self, "track", rules)
 
     @property
     def rail_EI_Nm2(self) -> float:
@@ -72,7 +72,7 @@ class TrackSpec:
 
     def with_(self, **changes) -> TrackSpec:
         """Copy with some fields changed (validated)."""
-        return _replace(self, "track", changes)
+        return replace_fields(self, "track", changes)
 
 
 _ZHAI = TrackSpec(

@@ -5,41 +5,13 @@ All values are per 2D model: primary k/c per wheelset, secondary k/c per bogie. 
 
 from __future__ import annotations
 
-import dataclasses
 import math
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
-from ttbsense.errors import check_keys, require, unknown_name
-
-# Validation rules shared by the catalog specs: (test on a float, allowed-text).
-POSITIVE = (lambda v: 0.0 < v < math.inf, "finite > 0")
-NON_NEGATIVE = (lambda v: 0.0 <= v < math.inf, "finite >= 0")
-RATIO = (lambda v: 0.0 <= v < 1.0, "0 <= value < 1")
-
-
-def _check_fields(obj, label: str, rules: dict) -> None:
-    """Check numeric fields of a frozen dataclass and store them as float.
-
-    ``rules`` maps field name -> (test, allowed). A failure raises ScenarioError naming
-    ``label.field``. A None value is skipped (optional field).
-    """
-    for field, (test, allowed) in rules.items():
-        value = getattr(obj, field)
-        if value is None:
-            continue
-        ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
-        require(ok and not math.isnan(value) and test(float(value)), f"{label}.{field}", value, allowed)
-        object.__setattr__(obj, field, float(value))
-
-
-def _replace(obj, label: str, changes: dict):
-    """dataclasses.replace with a 'did you mean' error for unknown field names."""
-    check_keys(label, changes, [f.name for f in dataclasses.fields(obj)])
-    return dataclasses.replace(obj, **changes)
-
+from ttbsense.catalog.fields import NON_NEGATIVE, POSITIVE, check_fields, replace_fields
+from ttbsense.errors import require, unknown_name
 
 @dataclass(frozen=True)
 class VehicleSpec:
@@ -75,7 +47,7 @@ class VehicleSpec:
             "primary_stiffness_N_m", "secondary_stiffness_N_m", "cg_to_front_bogie_m", "cg_to_rear_bogie_m")}
         rules.update({f: NON_NEGATIVE for f in (
             "front_overhang_m", "rear_overhang_m", "primary_damping_Ns_m", "secondary_damping_Ns_m")})
-        _check_fields(self, label, rules)
+        check_fields(self, label, rules)
         d_sum = self.front_bogie_arm_m + self.rear_bogie_arm_m
         require(math.isclose(d_sum, self.bogie_spacing_m, rel_tol=1e-9),
                 f"{label}.cg_to_front_bogie_m + cg_to_rear_bogie_m", d_sum,
@@ -125,7 +97,7 @@ class VehicleSpec:
 
     def with_(self, **changes) -> VehicleSpec:
         """Copy with some fields changed (validated)."""
-        return _replace(self, f"vehicle {self.name!r}", changes)
+        return replace_fields(self, f"vehicle {self.name!r}", changes)
 
 
 @dataclass(frozen=True)
@@ -146,7 +118,7 @@ class SprungMassSpec:
 
     def __post_init__(self):
         require(isinstance(self.name, str) and self.name != "", "vehicle.name", self.name, "a non-empty string")
-        _check_fields(self, f"vehicle {self.name!r}", {
+        check_fields(self, f"vehicle {self.name!r}", {
             "body_mass_kg": POSITIVE, "stiffness_N_m": POSITIVE, "damping_Ns_m": NON_NEGATIVE,
             "wheel_mass_kg": NON_NEGATIVE, "spacing_m": NON_NEGATIVE})
 
@@ -158,7 +130,7 @@ class SprungMassSpec:
 
     def with_(self, **changes) -> SprungMassSpec:
         """Copy with some fields changed (validated)."""
-        return _replace(self, f"vehicle {self.name!r}", changes)
+        return replace_fields(self, f"vehicle {self.name!r}", changes)
 
 
 def _spec(name, m, ic, L, le, mb, ib, lb, mw, kp, cp, ks, cs, d=(None, None), source=""):

@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
-from .spec import SensorSpec
+import dataclasses
+import math
+
+from ..errors import ScenarioError, check_keys, require, unknown_name
+from .spec import FIELDS, SensorSpec
 
 G = 9.81
 
@@ -44,3 +48,24 @@ PRESETS: dict[str, SensorSpec] = {p.preset: p for p in (
         rate_hz=100.0, bandwidth_hz=20.0, noise_density=2e-6 / 20**0.5, range=0.05, bits=20,
         source="MEMS inclinometer: ~2 µrad resolution over 20 Hz (monitoring grade)"),
 )}
+
+
+def sensor_from_dict(data: dict, field: str) -> SensorSpec:
+    """A sensor from a scenario table: a ``preset`` supplies defaults, other keys override."""
+    require(isinstance(data, dict), field, data, "a table")
+    check_keys(field, data, FIELDS)
+    args = dict(data)
+    base = {}
+    if "preset" in args:
+        if args["preset"] not in PRESETS:
+            raise unknown_name(f"{field}.preset", str(args["preset"]), PRESETS)
+        base = dataclasses.asdict(PRESETS[args["preset"]])
+        base.pop("id")
+    base.update(args)
+    if "range" in base and base["range"] == "inf":
+        base["range"] = math.inf
+    require("id" in base and "kind" in base, field, data, "an id and a kind (or a preset)")
+    try:
+        return SensorSpec(**base)
+    except TypeError as err:
+        raise ScenarioError(f"{field}: {err}") from None

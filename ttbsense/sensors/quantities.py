@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ScenarioError
-from ..postprocess import hermite_at, linear_at
+from ..fe.probes import hermite_at, linear_at
 from .spec import SensorSpec
 
 

@@ -6,7 +6,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-from ..errors import ScenarioError, check_keys, require, unknown_name
+from ..errors import require, unknown_name
 
 #: kind -> (unit, family, where): onboard sensors sit on a vehicle, bridge sensors at x on the
 #: bridge (bridge-local), track sensors at x from the bridge start or on a sleeper.
@@ -111,26 +111,3 @@ class SensorSpec:
 
 
 FIELDS = {f.name for f in dataclasses.fields(SensorSpec)}
-
-
-def sensor_from_dict(data: dict, field: str) -> SensorSpec:
-    """A sensor from a scenario table: a ``preset`` supplies defaults, other keys override."""
-    from .presets import PRESETS
-
-    require(isinstance(data, dict), field, data, "a table")
-    check_keys(field, data, FIELDS)
-    args = dict(data)
-    base = {}
-    if "preset" in args:
-        if args["preset"] not in PRESETS:
-            raise unknown_name(f"{field}.preset", str(args["preset"]), PRESETS)
-        base = dataclasses.asdict(PRESETS[args["preset"]])
-        base.pop("id")
-    base.update(args)
-    if "range" in base and base["range"] == "inf":
-        base["range"] = math.inf
-    require("id" in base and "kind" in base, field, data, "an id and a kind (or a preset)")
-    try:
-        return SensorSpec(**base)
-    except TypeError as err:
-        raise ScenarioError(f"{field}: {err}") from None

@@ -14,18 +14,23 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 
 import numba
 import numpy as np
 import scipy.linalg
 import scipy.sparse.linalg as spla
 
+from ..linalg.banded import band_solve
+from ..linalg.compliance import element_span, outside
+from ..model import static_stiffness
 from ..vehicle import GRAVITY_M_S2, static_wheel_loads_N
-from .banded import band_solve
-from .compliance import element_span, outside
-from .kernels import (ACTIVE_SET_MAX_ITERATIONS, _advance, _advance_vehicle, _dot4, _matvec,
-                      _predict, _record_state, _record_supports, _resolve, _step_arrays,
-                      _support_loads, _support_update, _z_correct)
+from .crossing import (RawResponse, cached_operators, check_divergence, touching_at_rest,
+                       unilateral_supports, use_correction, wheel_kinematics, with_supports)
+from .kernels import (ACTIVE_SET_MAX_ITERATIONS, advance, advance_vehicle, dot4, matvec,
+                      predict, record_state, record_supports, resolve, step_arrays,
+                      support_loads, support_update, z_correct)
+from .newmark import newmark_constants, scheme, time_grid
 
 log = logging.getLogger(__name__)
 
@@ -137,7 +142,7 @@ def _contact_forces(delta0, Cmat, CH, F):
 
 
 @numba.njit(cache=True)
-def _contact_with_supports(step, y, Bh, dofs, N0, a1, delta0, Cmat, CH, F, h_dofs, h_k, h_c, h_gap,
+def _contactwith_supports(step, y, Bh, dofs, N0, a1, delta0, Cmat, CH, F, h_dofs, h_k, h_c, h_gap,
                            zh, Ghh, closed, t, beta):
     """Contact forces F and hanging-support forces of one step: an active set on the supports
     around the Newton on F.
@@ -147,7 +152,7 @@ def _contact_with_supports(step, y, Bh, dofs, N0, a1, delta0, Cmat, CH, F, h_dof
     (β = c·hᵀB̂ − k·g where closed: the load of a closed support, G_hn = hᵀA₀⁻¹N). Eliminating t
     leaves the same contact problem with δ₀' = δ₀ + G_nh(β − t₀) and C' = C − G_nh·X. Then the
     set follows the contact law p > 0 ∧ k·p + c·ṗ > 0 (p = −(hᵀu + g)) until it no longer
-    changes, as in the bonded kernel (`kernels._support_update`). Returns (Newton iterations summed over passes, passes).
+    changes, as in the bonded kernel (`kernels.support_update`). Returns (Newton iterations summed over passes, passes).
     """
     nw = F.shape[0]
     nh = h_dofs.shape[0]
@@ -158,14 +163,14 @@ def _contact_with_supports(step, y, Bh, dofs, N0, a1, delta0, Cmat, CH, F, h_dof
         eh[k] = y[h_dofs[k, 0]] - y[h_dofs[k, 1]]
         hB[k] = Bh[h_dofs[k, 0]] - Bh[h_dofs[k, 1]]
         for i in range(nw):
-            Gnh[i, k] = _dot4(N0[step, i], zh[k], dofs[step, i])
+            Gnh[i, k] = dot4(N0[step, i], zh[k], dofs[step, i])
     kappa = np.zeros(nh)
     rhs = np.zeros((nh, nw + 1))
     iterations = 0
     flips = np.zeros(nh, np.int64)
     passes = 0
     for passes in range(1, ACTIVE_SET_MAX_ITERATIONS + 2):
-        _support_loads(closed, hB, h_k, h_c, h_gap, a1, beta, kappa)
+        support_loads(closed, hB, h_k, h_c, h_gap, a1, beta, kappa)
         ehp = eh + Ghh @ beta
         A = np.eye(nh) + kappa[:, None] * Ghh
         for k in range(nh):
@@ -180,7 +185,7 @@ def _contact_with_supports(step, y, Bh, dofs, N0, a1, delta0, Cmat, CH, F, h_dof
         iterations += _contact_forces(d0, C2, CH, F)
         t[:] = t0 - X @ F
         hTu = ehp - Ghh @ t - Gnh.T @ F
-        if not _support_update(hTu, hB, h_k, h_c, h_gap, a1, closed, flips):
+        if not support_update(hTu, hB, h_k, h_c, h_gap, a1, closed, flips):
             return iterations, passes
     return iterations, passes
 
@@ -199,7 +204,7 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
     nh = h_dofs.shape[0]
     a0, a1 = nm[0], nm[1]
     (qd, qdd, Ah_pad, Bh_pad, Ah, Bh, rhs, y, work, Aq, Bq, fq, tmp, zq, t,
-     beta) = _step_arrays(u, q.shape[0], nh, m_band.shape[0] - 1)
+     beta) = step_arrays(u, q.shape[0], nh, m_band.shape[0] - 1)
     for i in range(n):                          # at rest: u̇ = ü = 0
         Ah[i] = a0 * u[i]
         Bh[i] = a1 * u[i]
@@ -208,38 +213,38 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
     capped = 0
     for step in range(nt):
         if step > 0:
-            _predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_mass,
+            predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_mass,
                      veh_damp, veh_gravity, fq, tmp)
             if use_z:
                 y = rhs                 # solved in place: rhs is not needed again this step
             else:
                 y[:] = rhs
             band_solve(rows, cols, inv_diag, y, work)
-            _matvec(veh_ainv, fq, zq)
+            matvec(veh_ainv, fq, zq)
             for i in range(nw):
-                delta0[i] = _dot4(N0[step, i], y, dofs[step, i]) + r[step, i] - zq[wheel_index[i]]
+                delta0[i] = dot4(N0[step, i], y, dofs[step, i]) + r[step, i] - zq[wheel_index[i]]
                 for j in range(nw):
                     Cmat[i, j] = G_nn[step, i, j] + Cveh[i, j]
                 Cmat[i, i] += c_local[step, i]
             if nh == 0:
                 out_iterations[step] = _contact_forces(delta0, Cmat, CH, F)
             else:
-                its, passes = _contact_with_supports(step, y, Bh, dofs, N0, nm[1], delta0, Cmat,
+                its, passes = _contactwith_supports(step, y, Bh, dofs, N0, nm[1], delta0, Cmat,
                                                      CH, F, h_dofs, h_k, h_c, h_gap, zh, Ghh,
                                                      closed, t, beta)
                 out_iterations[step] = its
                 if passes > ACTIVE_SET_MAX_ITERATIONS:
                     capped += 1
             if use_z:
-                _z_correct(step, y, F, t, beta, dofs, N0, z_rows, z_lo, z_hi, z_index, zh, True)
+                z_correct(step, y, F, t, beta, dofs, N0, z_rows, z_lo, z_hi, z_index, zh, True)
             else:
-                _resolve(step, rhs, y, work, rows, cols, inv_diag, F, t, beta, dofs, N0, h_dofs,
+                resolve(step, rhs, y, work, rows, cols, inv_diag, F, t, beta, dofs, N0, h_dofs,
                          True)
             for i in range(nw):
                 fq[wheel_index[i]] += F[i]
-            _matvec(veh_ainv, fq, tmp)
-            _advance_vehicle(nm, tmp, q, qd, qdd, Aq, Bq)
-        _record_state(step, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q,
+            matvec(veh_ainv, fq, tmp)
+            advance_vehicle(nm, tmp, q, qd, qdd, Aq, Bq)
+        record_state(step, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q,
                       out_qd, out_qdd)
         for i in range(nw):
             w = wheel_index[i]
@@ -247,9 +252,9 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
             out_zd[step, i] = qd[w]
             out_zdd[step, i] = qdd[w]
             out_force[step, i] = -F[i]          # TTB-2D sign: negative = compression
-        _record_supports(step, y, Ah, Bh, a0, a1, h_dofs, h_k, h_c, h_gap, closed, out_hforce,
+        record_supports(step, y, Ah, Bh, a0, a1, h_dofs, h_k, h_c, h_gap, closed, out_hforce,
                          out_hclosed)
-        _advance(nm, y, Ah, Bh)
+        advance(nm, y, Ah, Bh)
     return capped
 
 
@@ -296,15 +301,8 @@ def static_contact(K0_solve, n: int, dofs, N, r, CH, train, loads_N, c_local=0.0
 def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
     """One crossing with Hertzian wheel–rail contact (RawResponse as the bonded solver).
 
-    ``cache``: as for `coupled.simulate`; the factorised operators are shared with every
+    ``cache``: as for `bonded.simulate_bonded`; the factorised operators are shared with every
     crossing (bonded or Hertzian) of ``infra`` at the same Δt and scheme."""
-    import time
-
-    from .coupled import (RawResponse, _check_divergence, _with_supports, cached_operators,
-                          static_stiffness, touching_at_rest, unilateral_supports, use_correction,
-                          wheel_kinematics)
-    from .newmark import newmark_constants, scheme, time_grid
-
     clock = time.perf_counter
     t0 = clock()
     lay = infra.layout
@@ -324,7 +322,7 @@ def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
     supports = unilateral_supports(infra)
     if len(supports[1]) or shared.static is None:   # hanging sleepers: active set (coupled)
         def K0_solve(f):
-            return _with_supports(lambda A, b: spla.spsolve(A.tocsc(), b), static_stiffness(infra),
+            return with_supports(lambda A, b: spla.spsolve(A.tocsc(), b), static_stiffness(infra),
                                   f, supports, infra.n_dofs)[0]
     else:
         K0_solve = shared.static.solve
@@ -365,7 +363,7 @@ def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
     if capped:
         log.warning("hanging sleepers: the support active set hit its cap of %d passes in %d steps",
                     ACTIVE_SET_MAX_ITERATIONS, capped)
-    _check_divergence(outw["F"], out["u"], loads, t_s, settings)
+    check_divergence(outw["F"], out["u"], loads, t_s, settings)
     keep = np.setdiff1d(np.arange(len(q0)), wheel_index)
     return RawResponse(
         t_s=t_s, x_front_m=x_front, wheels=wheels, record_dofs=rec,

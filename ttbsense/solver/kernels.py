@@ -17,8 +17,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .banded import band_solve
-from .compliance import element_span, outside, subtract_columns4
+from ..linalg.banded import band_solve
+from ..linalg.compliance import element_span, outside, subtract_columns4
 
 
 @numba.njit(cache=True)
@@ -62,7 +62,7 @@ def schur_matrices(z_rows, z_lo, z_hi, z_index, dofs, N0, W, E, kappa, H, H_cols
                     acc -= kappa[i] * H[i, k] * Ge[k, j]
                 S[n, i, j] = acc + (1.0 if i == j else 0.0)
         if invert:
-            _invert(S[n], G)
+            small_inverse(S[n], G)
     return S
 
 
@@ -82,7 +82,7 @@ def schur_inverses(z, dofs, N0, W, E, kappa, H) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _invert(A, G):
+def small_inverse(A, G):
     """A ← A⁻¹ by Gauss–Jordan with partial pivoting on G = [A | I] (work array (m, 2m))."""
     m = A.shape[0]
     G[:, :m] = A
@@ -112,12 +112,12 @@ def _invert(A, G):
 
 
 @numba.njit(cache=True)
-def _dot4(w, x, d):
+def dot4(w, x, d):
     return w[0] * x[d[0]] + w[1] * x[d[1]] + w[2] * x[d[2]] + w[3] * x[d[3]]
 
 
 @numba.njit(cache=True)
-def _matvec(A, x, out):
+def matvec(A, x, out):
     for i in range(A.shape[0]):
         acc = 0.0
         for j in range(A.shape[1]):
@@ -129,7 +129,7 @@ ACTIVE_SET_MAX_ITERATIONS = 50
 
 
 @numba.njit(cache=True, inline="always")
-def _support_loads(closed, hB, h_k, h_c, h_gap, a1, beta, kappa):
+def support_loads(closed, hB, h_k, h_c, h_gap, a1, beta, kappa):
     """For the current set: the load β = c·hᵀB̂ − k·g and the effective stiffness
     κ = k + γc/(βΔt) of each closed support (0 where open)."""
     for k in range(closed.shape[0]):
@@ -141,7 +141,7 @@ SUPPORT_FLIPS_MAX = 2    # state changes of one support within a step before it 
 
 
 @numba.njit(cache=True, inline="always")
-def _support_update(hTu, hB, h_k, h_c, h_gap, a1, closed, flips):
+def support_update(hTu, hB, h_k, h_c, h_gap, a1, closed, flips):
     """Next set: closed where the sleeper touches and the support pushes, p > 0 and
     k·p + c·ṗ > 0 (p = −(hᵀu + g) the penetration, ṗ = −(a1·hᵀu − hᵀB̂) its rate at the step's
     end). A sleeper approaching fast with its gap still open (p ≤ 0, c·ṗ > −k·p) carries nothing.
@@ -182,7 +182,7 @@ def _wheel_residual(ewp, eep, wheel_map, kp, cp, a1, veh_ainv, zq, tq, th, Rs):
     for i in range(nw):
         for c in range(nq):
             tq[c] += wheel_map[i, c] * eep[i]
-    _matvec(veh_ainv, tq, th)
+    matvec(veh_ainv, tq, th)
     for i in range(nw):
         hq = 0.0
         for c in range(nq):
@@ -198,7 +198,7 @@ def _solve_coupling(step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv
     A closed support adds κ_h·h hᵀ (κ_h = k + γc/(βΔt), h = e_sleeper − e_below) to the
     effective matrix and c·h·(hᵀB̂) − k·g·h to the load; its unknown t = κ_h·hᵀu enters like a
     wheel. The state (closed where the sleeper touches, p = −(hᵀu + g) > 0, and the contact
-    force k·p + c·ṗ is compressive: `_support_update`) is iterated to consistency.
+    force k·p + c·ṗ is compressive: `support_update`) is iterated to consistency.
     Returns the number of passes (ACTIVE_SET_MAX_ITERATIONS + 1 if it did not settle).
     """
     nw = dofs.shape[1]
@@ -207,11 +207,11 @@ def _solve_coupling(step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv
     if coupled:
         for i in range(nw):
             d = dofs[step, i]
-            ew[i] = _dot4(W[step, i], y, d)
-            ee[i] = _dot4(E[step, i], y, d)
+            ew[i] = dot4(W[step, i], y, d)
+            ee[i] = dot4(E[step, i], y, d)
         if nh == 0:                                 # wheels only: one pass, no allocation
             _wheel_residual(ew, ee, wheel_map, kp, cp, a1, veh_ainv, zq, tq, th, Rs)
-            _matvec(s_inv[step], Rs, s)
+            matvec(s_inv[step], Rs, s)
             return 1
     eh = np.zeros(nh)
     hB = np.zeros(nh)
@@ -224,20 +224,20 @@ def _solve_coupling(step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv
         if coupled:
             for i in range(nw):
                 d = dofs[step, i]
-                Gwh[i, k] = _dot4(W[step, i], zh[k], d)
-                Geh[i, k] = _dot4(E[step, i], zh[k], d)
-                Gnh[i, k] = _dot4(N0[step, i], zh[k], d)
+                Gwh[i, k] = dot4(W[step, i], zh[k], d)
+                Geh[i, k] = dot4(E[step, i], zh[k], d)
+                Gnh[i, k] = dot4(N0[step, i], zh[k], d)
     kappa_h = np.zeros(nh)
     SiX = np.zeros((nw, nh))
     flips = np.zeros(nh, np.int64)
     passes = 0
     for passes in range(1, ACTIVE_SET_MAX_ITERATIONS + 2):
-        _support_loads(closed, hB, h_k, h_c, h_gap, a1, beta, kappa_h)
+        support_loads(closed, hB, h_k, h_c, h_gap, a1, beta, kappa_h)
         ehp = eh + Ghh @ beta
         if coupled:
             _wheel_residual(ew + Gwh @ beta, ee + Geh @ beta, wheel_map, kp, cp, a1, veh_ainv, zq,
                             tq, th, Rs)
-            _matvec(s_inv[step], Rs, SiR)
+            matvec(s_inv[step], Rs, SiR)
             X = Gwh - (kp + a1 * cp)[:, None] * (H @ Geh)
             SiX = s_inv[step] @ X
             A = np.eye(nh) + kappa_h[:, None] * (Ghh - Gnh.T @ SiX)
@@ -250,7 +250,7 @@ def _solve_coupling(step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv
         if coupled:
             s[:] = SiR - SiX @ t
             hTu -= Gnh.T @ s
-        if not _support_update(hTu, hB, h_k, h_c, h_gap, a1, closed, flips):
+        if not support_update(hTu, hB, h_k, h_c, h_gap, a1, closed, flips):
             return passes
     return passes
 
@@ -264,7 +264,7 @@ def _state_at(y, Ah, Bh, a0, a1, d):
 
 
 @numba.njit(cache=True, inline="always")
-def _record_state(n, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
+def record_state(n, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
                   out_qdd):
     """Step n of the recorded infrastructure DOFs (u, u̇, ü at ``rec_dofs``) and vehicle DOFs."""
     for k in range(rec_dofs.shape[0]):
@@ -278,7 +278,7 @@ def _record_state(n, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_
 def _record(n, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
             dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp, wheel_map,
             coupled, static_load, out_z, out_zd, out_zdd, out_force):
-    _record_state(n, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
+    record_state(n, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
                   out_qdd)
     for i in range(dofs.shape[1]):
         z0 = v0 = a0_ = u1 = v1 = u2 = 0.0
@@ -309,7 +309,7 @@ def _record(n, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out
 
 
 @numba.njit(cache=True)
-def _predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_mass, veh_damp,
+def predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_mass, veh_damp,
              veh_gravity, fq, tmp):
     """Right-hand sides of a step: rhs = M·Â + C·B̂ (infrastructure; Â, B̂ already in the padded
     vectors) and fq = M_v·Â_q + C_v·B̂_q + f_g (vehicles), with Â_q, B̂_q into Aq, Bq."""
@@ -318,14 +318,14 @@ def _predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_ma
     for c in range(q.shape[0]):
         Aq[c] = a0 * q[c] + a2 * qd[c] + a3 * qdd[c]
         Bq[c] = a1 * q[c] - a4 * qd[c] - a5 * qdd[c]
-    _matvec(veh_mass, Aq, fq)
-    _matvec(veh_damp, Bq, tmp)
+    matvec(veh_mass, Aq, fq)
+    matvec(veh_damp, Bq, tmp)
     for c in range(q.shape[0]):
         fq[c] += tmp[c] + veh_gravity[c]
 
 
 @numba.njit(cache=True)
-def _advance_vehicle(nm, q_new, q, qd, qdd, Aq, Bq):
+def advance_vehicle(nm, q_new, q, qd, qdd, Aq, Bq):
     """Vehicle Newmark update to q_new: q̇ = a1·q − B̂_q, q̈ = a0·q − Â_q."""
     a0, a1 = nm[0], nm[1]
     for c in range(q.shape[0]):
@@ -336,7 +336,7 @@ def _advance_vehicle(nm, q_new, q, qd, qdd, Aq, Bq):
 
 
 @numba.njit(cache=True)
-def _advance(nm, y, Ah, Bh):
+def advance(nm, y, Ah, Bh):
     """Predictors Â, B̂ of the next step from the new displacements y (in place): with
     u̇ = a1·u − B̂ and ü = a0·u − Â, Â = a0·u + a2·u̇ + a3·ü and B̂ = a1·u − a4·u̇ − a5·ü.
     Velocities and accelerations are not stored: `_state_at` forms them where they are read."""
@@ -350,7 +350,7 @@ def _advance(nm, y, Ah, Bh):
 
 
 @numba.njit(cache=True)
-def _record_supports(n, y, Ah, Bh, a0, a1, h_dofs, h_k, h_c, h_gap, closed, out_force, out_closed):
+def record_supports(n, y, Ah, Bh, a0, a1, h_dofs, h_k, h_c, h_gap, closed, out_force, out_closed):
     # Unilateral support force (compression positive) k·p + c·ṗ while closed, p = −(Δu + g).
     for k in range(h_dofs.shape[0]):
         out_closed[n, k] = closed[k]
@@ -373,9 +373,9 @@ def _add_wheel_loads(step, rhs, fq, Ah, Bh, Bq, speed, gravity, dofs, N0, N1, r,
         d = dofs[step, i]
         w0 = N0[step, i]
         if coupled:
-            NA = _dot4(w0, Ah, d)
-            NB = _dot4(w0, Bh, d)
-            NpB = _dot4(N1[step, i], Bh, d)
+            NA = dot4(w0, Ah, d)
+            NB = dot4(w0, Bh, d)
+            NpB = dot4(N1[step, i], Bh, d)
             bB = 0.0
             for c in range(nq):
                 bB += wheel_map[i, c] * Bq[c]
@@ -392,7 +392,7 @@ def _add_wheel_loads(step, rhs, fq, Ah, Bh, Bq, speed, gravity, dofs, N0, N1, r,
 
 
 @numba.njit(cache=True)
-def _z_correct(step, y, s, t, beta, dofs, N0, z_rows, z_lo, z_hi, z_index, zh, coupled):
+def z_correct(step, y, s, t, beta, dofs, N0, z_rows, z_lo, z_hi, z_index, zh, coupled):
     """y −= Σ_i s_i·A₀⁻¹N_i − Σ_k (β_k − t_k)·A₀⁻¹h_k from the stored A₀⁻¹ columns (each wheel's
     over the windows of its element's DOFs, `compliance`)."""
     n = y.shape[0]
@@ -414,7 +414,7 @@ def _z_correct(step, y, s, t, beta, dofs, N0, z_rows, z_lo, z_hi, z_index, zh, c
 
 
 @numba.njit(cache=True)
-def _resolve(step, rhs, y, work, rows, cols, inv_diag, s, t, beta, dofs, N0, h_dofs, coupled):
+def resolve(step, rhs, y, work, rows, cols, inv_diag, s, t, beta, dofs, N0, h_dofs, coupled):
     """y = A₀⁻¹(rhs − Σ_i s_i·N_i + Σ_k (β_k − t_k)·h_k): the second solve of a step where the
     A₀⁻¹ columns are not stored (rhs is updated in place; wheel terms only if ``coupled``)."""
     if coupled:
@@ -435,14 +435,14 @@ def _vehicle_solve(step, y, fq, E, dofs, wheel_map, veh_ainv, q_new, coupled):
     """New vehicle displacements q_new = A_v⁻¹(f_q + Σ b_i E_iᵀu)."""
     if coupled:
         for i in range(dofs.shape[1]):
-            eu = _dot4(E[step, i], y, dofs[step, i])
+            eu = dot4(E[step, i], y, dofs[step, i])
             for c in range(fq.shape[0]):
                 fq[c] += wheel_map[i, c] * eu
-    _matvec(veh_ainv, fq, q_new)
+    matvec(veh_ainv, fq, q_new)
 
 
 @numba.njit(cache=True)
-def _step_arrays(u, nq, nh, K):
+def step_arrays(u, nq, nh, K):
     """Zeroed work vectors of a time loop from the initial displacements u (n infrastructure
     DOFs; nq vehicle DOFs, nh unilateral supports, K the bandwidth of the M and C bands): q̇, q̈; the predictors Â = a0·u, B̂ = a1·u (at rest) are set by the caller, padded
     by K zeros at both ends for `_band_matvec`, and their unpadded views; rhs, y (= u), work (n);
@@ -470,14 +470,14 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
     u: infrastructure DOFs in the banded ordering (read only); q: all vehicle DOFs (block-diagonal
     veh_* matrices, updated in place to the last step); wheel_map: (nw, nq) rows b_i in the
     global vehicle numbering. The infrastructure state between steps is (y, Â, B̂) only
-    (`_advance`).
+    (`advance`).
     """
     a0, a1 = nm[0], nm[1]
     nt, nw, _ = dofs.shape
     n = u.shape[0]
     nh = h_dofs.shape[0]
     (qd, qdd, Ah_pad, Bh_pad, Ah, Bh, rhs, y, work, Aq, Bq, fq, tmp, zq, t,
-     beta) = _step_arrays(u, q.shape[0], nh, m_band.shape[0] - 1)
+     beta) = step_arrays(u, q.shape[0], nh, m_band.shape[0] - 1)
     for i in range(n):                  # at rest: u̇ = a1·u − B̂ = 0, ü = a0·u − Â = 0
         Ah[i] = a0 * u[i]
         Bh[i] = a1 * u[i]
@@ -485,7 +485,7 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
     scratch = _coupling_scratch(nw, q.shape[0])
     for step in range(nt):
         if step > 0:
-            _predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_mass,
+            predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_mass,
                      veh_damp, veh_gravity, fq, tmp)
             _add_wheel_loads(step, rhs, fq, Ah, Bh, Bq, speed, gravity, dofs, N0, N1, r, rd, rdd,
                              wheel_mass, kp, cp, wheel_map, static_load, coupled)
@@ -496,24 +496,24 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
             band_solve(rows, cols, inv_diag, y, work)
             if coupled or nh > 0:
                 if coupled:
-                    _matvec(veh_ainv, fq, zq)
+                    matvec(veh_ainv, fq, zq)
                 out_passes[step] = _solve_coupling(
                     step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv, zq, H, s_inv,
                     coupled, h_dofs, h_k, h_c, h_gap, zh, Ghh, closed, s, t, beta, scratch)
                 if use_z:
-                    _z_correct(step, y, s, t, beta, dofs, N0, z_rows, z_lo, z_hi, z_index, zh,
+                    z_correct(step, y, s, t, beta, dofs, N0, z_rows, z_lo, z_hi, z_index, zh,
                                coupled)
                 else:
-                    _resolve(step, rhs, y, work, rows, cols, inv_diag, s, t, beta, dofs, N0,
+                    resolve(step, rhs, y, work, rows, cols, inv_diag, s, t, beta, dofs, N0,
                              h_dofs, coupled)
             _vehicle_solve(step, y, fq, E, dofs, wheel_map, veh_ainv, tmp, coupled)
-            _advance_vehicle(nm, tmp, q, qd, qdd, Aq, Bq)
+            advance_vehicle(nm, tmp, q, qd, qdd, Aq, Bq)
         _record(step, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
                 out_qdd, dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp,
                 wheel_map, coupled, static_load, out_z, out_zd, out_zdd, out_force)
-        _record_supports(step, y, Ah, Bh, a0, a1, h_dofs, h_k, h_c, h_gap, closed, out_hforce,
+        record_supports(step, y, Ah, Bh, a0, a1, h_dofs, h_k, h_c, h_gap, closed, out_hforce,
                          out_hclosed)
-        _advance(nm, y, Ah, Bh)
+        advance(nm, y, Ah, Bh)
 
 
 @numba.njit(cache=True, inline="always")

@@ -7,12 +7,7 @@ import math
 import numpy as np
 
 from ..errors import ScenarioError
-
-SCHEMES = {
-    "average_acceleration": (0.5, 0.25),   # γ, β: unconditionally stable, no numerical damping
-    "damped": (0.6, 0.3025),               # TTB-2D's NewMark_damp = 1: damps high frequencies
-}
-
+from ..settings import SCHEMES
 
 def scheme(name: str) -> tuple[float, float]:
     """(γ, β) of a named Newmark scheme."""

@@ -14,7 +14,8 @@ import scipy.sparse.linalg as spla
 from ..irregularity import Profile
 from ..model import Infrastructure
 from ..vehicle import GRAVITY_M_S2, static_wheel_loads_N
-from .coupled import SolverSettings, Train, _static_state, wheel_kinematics
+from ..settings import SolverSettings
+from .crossing import Train, static_state, wheel_kinematics
 from .newmark import newmark_constants, scheme, time_grid
 
 
@@ -31,7 +32,7 @@ def simulate_reference(infra: Infrastructure, train: Train, profile: Profile,
     if steps is not None:
         t_s = t_s[:steps]
     loads = -np.concatenate([static_wheel_loads_N(v) for v in train.vehicles])
-    u0, q0, _ = _static_state(infra, train, wh, settings, loads)
+    u0, q0, _ = static_state(infra, train, wh, settings, loads)
     n, nq = infra.n_dofs, train.n_dofs
     N = n + nq
     fixed = np.concatenate([infra.fixed, np.zeros(nq, bool)])

@@ -1,2 +1,2 @@
-"""Writers: Parquet datasets and Rerun recordings of crossings."""
-from .rerun import write_recording  # noqa: F401  (rerun-sdk itself is imported on first use)
+"""Writers: Parquet datasets (`parquet`), Rerun recordings (`rerun`) and the entity paths both
+name (`entities`)."""

@@ -35,6 +35,7 @@ from .. import __version__
 from ..errors import file_name
 from ..ownership import claim, locked, write_marker
 from ..storage import Store
+from .entities import sensor_entity
 
 CARD_KEY = "ttbsense.dataset_card"
 ROWS_PER_GROUP = 10
@@ -71,11 +72,6 @@ def _jsonable(v):
     return v
 
 
-def entity_path(spec) -> str:
-    """Where the sensor lives in the Rerun recording."""
-    return f"/sensors/{spec.family}/{spec.id}"
-
-
 def channel_specs(result) -> list:
     """The specs of a crossing's channels, in order: its sensors (and any model channels,
     `ttbsense.sensors.sections`)."""
@@ -110,7 +106,7 @@ def sensors_table(specs, n_samples: dict[str, int], scenario=None) -> pa.Table:
             "x_m": s.x_m, "sleeper_from_bridge": s.sleeper_from_bridge,
             "x_bridge_m": sensor_x_bridge_m(s, scenario) if scenario is not None else None, "y_m": s.y_m,
             "noise_density": s.noise_density, "range": s.range if math.isfinite(s.range) else None,
-            "bits": s.bits, "source": s.source, "rerun_entity_path": entity_path(s),
+            "bits": s.bits, "source": s.source, "rerun_entity_path": sensor_entity(s),
         })
     return pa.Table.from_pylist(rows, schema=SENSORS_SCHEMA)
 
@@ -193,7 +189,7 @@ def sensor_x_bridge_m(spec, scenario) -> float | None:
     return float(spec.x_m)
 
 
-def _write(table: pa.Table, store: Store, rel: str, card: dict, float_lists=()) -> None:
+def write_table(table: pa.Table, store: Store, rel: str, card: dict, float_lists=()) -> None:
     table = table.replace_schema_metadata({CARD_KEY: json.dumps(card)})
     strings = [c for c in table.column_names if pa.types.is_string(table.schema.field(c).type)]
     with store.writing(rel) as tmp:
@@ -332,7 +328,7 @@ def write_shard(root, split: str, index: int, n_files: int, crossings: list[Cros
         if got != ids:
             raise ValueError(f"crossing {c.crossing_id}: sensors {got} differ from the dataset's {ids}")
     labels = crossings_table(crossings)
-    _write(signals_table(crossings, specs, n_samples, labels), Store(root),
+    write_table(signals_table(crossings, specs, n_samples, labels), Store(root),
            f"data/{split}-{index:05d}-of-{n_files:05d}.parquet", card,
            [c for s in ids for c in (s, f"{s}_clean")])
     return labels
@@ -343,8 +339,8 @@ def write_metadata(root, labels: pa.Table, specs, n_samples: dict[str, int], car
     """crossings.parquet, sensors.parquet and the README.md dataset card (``scenario``: one of
     the dataset's, for the sensors' bridge-local positions)."""
     store = Store(root)
-    _write(labels.sort_by("crossing_id"), store, "crossings.parquet", card)
-    _write(sensors_table(specs, n_samples, scenario), store, "sensors.parquet", card)
+    write_table(labels.sort_by("crossing_id"), store, "crossings.parquet", card)
+    write_table(sensors_table(specs, n_samples, scenario), store, "sensors.parquet", card)
     store.write_text("README.md", _card_markdown(card, card["splits"]))
 
 

@@ -42,6 +42,7 @@ import numpy as np
 from .. import __version__
 from ..atomic import atomic_path
 from ..catalog.vehicles import VehicleSpec
+from .entities import sensor_entity
 
 RERUN_SDK = "0.41"            # the minor version this writer is written and tested against
 APPLICATION_ID = "ttbsense"
@@ -141,13 +142,6 @@ def viewer_command(exe: str, path: Path, web: bool, bind: str = "127.0.0.1", por
            str(path)]
     host = "localhost" if bind in ("0.0.0.0", "::") else bind
     return cmd, f"http://{host}:{port}/?url=rerun%2Bhttp%3A%2F%2F{host}%3A{grpc_port}%2Fproxy"
-
-
-def sensor_entity(spec) -> str:
-    """Entity path of a sensor: two series, 0 = noisy (as recorded), 1 = clean."""
-    from rerun import escape_entity_path_part
-
-    return f"/sensors/{spec.family}/{escape_entity_path_part(spec.id)}"
 
 
 def _ns(t_s) -> np.ndarray:

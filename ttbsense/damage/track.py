@@ -13,7 +13,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from .errors import ScenarioError, check_keys, require
+from ..errors import ScenarioError, check_keys, require
 
 
 @dataclass(frozen=True)

@@ -15,6 +15,8 @@ import scipy.linalg
 import scipy.sparse as sp
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
+from ..kernel_cache import ensure_fresh
+
 UNROLLED = (6, 8)  # padded widths of the register-rotating solves
 TWO_AHEAD_MAX_GROWTH = 100.0   # two-ahead sweeps only where rounding grows ≲ 10⁴ ε (g·(1 + |t₁|))
 
@@ -69,6 +71,7 @@ def narrow_ordering(A: sp.spmatrix, position: np.ndarray | None = None) -> np.nd
 
 def factorize(A: sp.spmatrix, perm: np.ndarray | None = None) -> BandedCholesky:
     """Banded Cholesky of the SPD sparse matrix A in ordering ``perm`` (RCM if None)."""
+    ensure_fresh()
     A = sp.csr_matrix(A)
     if perm is None:
         perm = narrow_ordering(A)

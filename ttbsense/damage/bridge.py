@@ -12,7 +12,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from .errors import ScenarioError, check_keys, require, unknown_name
+from ..errors import ScenarioError, check_keys, require, unknown_name
 
 
 @dataclass(frozen=True)

@@ -1,14 +1,15 @@
-"""Set up and run one crossing: wheel kinematics, initial state, factorisation, time stepping.
+"""The set-up every crossing shares, bonded or Hertzian: wheel kinematics, static initial state,
+factorised operators, divergence check and the raw response.
 
 The infrastructure matrices are constant, so the effective Newmark matrix is factorised once
 (banded Cholesky); the moving wheel–rail coupling enters as a small Schur system per step whose
-matrices depend only on the prescribed wheel positions (see `kernels`).
+matrices depend only on the prescribed wheel positions (see `kernels`). The time stepping is in
+`bonded` (TTB-2D's contact) and `hertz` (contact that can separate).
 """
 
 from __future__ import annotations
 
 import logging
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -18,44 +19,17 @@ import scipy.sparse.linalg as spla
 
 from ..errors import SolverDivergenceError
 from ..irregularity import Profile
-from ..model import Infrastructure
+from ..model import Infrastructure, static_stiffness
 from ..vehicle import GRAVITY_M_S2, VehicleModel, rigid_ground_state, static_wheel_loads_N
-from .banded import factorize, narrow_ordering
-from .banded import band_solve_multi
-from .compliance import ColumnWindows, column_windows
-from .kernels import ACTIVE_SET_MAX_ITERATIONS, integrate, schur_inverses, symmetric_band
-from .newmark import newmark_constants, scheme, time_grid
+from ..linalg.banded import band_solve_multi, factorize, narrow_ordering
+from ..linalg.compliance import ColumnWindows, column_windows
+from ..settings import SolverSettings
+from .kernels import ACTIVE_SET_MAX_ITERATIONS, schur_inverses, symmetric_band
 
 log = logging.getLogger(__name__)
 
 DIVERGENCE_FACTOR = 1e3               # |contact force| beyond this × the static load = diverged
 Z_CORRECTION_COST_RATIO = 6.0   # a second solve costs as much as ~9 window entries per DOF (measured)
-
-
-@dataclass(frozen=True)
-class SolverSettings:
-    """How a crossing is integrated."""
-
-    interaction: bool = True            # False: moving constant forces (TTB-2D VBI = 0)
-    max_frequency_hz: float = 500.0     # Δt ≈ 1/(2 f_max)
-    dt_s: float | None = None
-    newmark: str = "average_acceleration"
-    ttb2d_compat: bool = False          # replicate TTB-2D's irregularity and start-up conventions
-    contact: str = "bonded"             # "bonded" (TTB-2D) or "hertz" (can separate)
-    hertz_coefficient_N_m1_5: float | None = None   # one wheel's C_H; None: Zhai/Chen from wheel_radius_m
-    wheel_radius_m: float = 0.46
-
-    def __post_init__(self):
-        from ..errors import require, unknown_name
-
-        if self.contact not in ("bonded", "hertz"):
-            raise unknown_name("solver.contact", str(self.contact), ("bonded", "hertz"))
-        require(self.max_frequency_hz > 0, "solver.max_frequency_hz", self.max_frequency_hz, "> 0")
-        require(self.wheel_radius_m > 0, "solver.wheel_radius_m", self.wheel_radius_m, "> 0")
-        c = self.hertz_coefficient_N_m1_5
-        require(c is None or c > 0, "solver.hertz_coefficient_N_m1_5", c, "> 0")
-        require(not (self.contact == "hertz" and (self.ttb2d_compat or not self.interaction)),
-                "solver.contact", self.contact, "'bonded' with ttb2d_compat or interaction = false")
 
 
 @dataclass(frozen=True, eq=False)
@@ -65,7 +39,7 @@ class Train:
     vehicles: tuple[VehicleModel, ...]
     axle_offsets_m: tuple[np.ndarray, ...]   # per vehicle: distance behind the train's leading axle
     speed_m_s: float
-    defects: tuple = ()                      # rail and wheel defects (ttbsense.defects)
+    defects: tuple = ()                      # rail and wheel defects (ttbsense.damage.rail_wheel)
 
     @property
     def wheel_offsets_m(self) -> np.ndarray:
@@ -167,7 +141,7 @@ def wheel_kinematics(infra: Infrastructure, train: Train, t_s: np.ndarray, profi
         r, r1, r2 = profile.evaluate_all(x, "cubic")
         rd, rdd = v * r1, v * v * r2
     if train.defects:
-        from ..defects import add_defects
+        from ..damage.rail_wheel import add_defects
 
         travel = x - x[:1]                         # each wheel's rolled distance since t = 0
         add_defects(train.defects, x, travel, lay.bridge_start_m, train.wheel_slices(), v, r, rd, rdd)
@@ -197,13 +171,13 @@ def unilateral_supports(infra: Infrastructure):
 
 def touching_at_rest(u: np.ndarray, supports) -> np.ndarray:
     """The unilateral supports' law at rest (ṗ = 0): closed where p > 0 and k·p > 0,
-    p = −(u_sleeper − u_below + g) (the kernels' `_support_update` with ṗ = 0)."""
+    p = −(u_sleeper − u_below + g) (the kernels' `support_update` with ṗ = 0)."""
     dofs, k, _, gap = supports
     p = -(u[dofs[:, 0]] - u[dofs[:, 1]] + gap)
     return (p > 0) & (k * p > 0)
 
 
-def _with_supports(solve, K: sp.spmatrix, f: np.ndarray, supports, n_total: int):
+def with_supports(solve, K: sp.spmatrix, f: np.ndarray, supports, n_total: int):
     """Static solve with unilateral supports by active set (start closed; ≤ 50 passes)."""
     dofs, k, _, gap = supports
     closed = np.ones(len(k), bool)
@@ -223,12 +197,7 @@ def _with_supports(solve, K: sp.spmatrix, f: np.ndarray, supports, n_total: int)
     raise RuntimeError("static state: the hanging-sleeper contact did not settle in 50 passes")
 
 
-def static_stiffness(infra: Infrastructure) -> sp.csr_matrix:
-    """K₀ = K with unit diagonal entries at the fixed DOFs (whose rows and columns are zero)."""
-    return (infra.stiffness + sp.diags(infra.fixed.astype(float))).tocsr()
-
-
-def _static_state(infra: Infrastructure, train: Train, wheels: Wheels, settings: SolverSettings,
+def static_state(infra: Infrastructure, train: Train, wheels: Wheels, settings: SolverSettings,
                   loads: np.ndarray, K0_factor=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Initial displacements (u, q): static equilibrium under gravity at the first step.
 
@@ -253,7 +222,7 @@ def _static_state(infra: Infrastructure, train: Train, wheels: Wheels, settings:
         np.add.at(f, d, N * loads[:, None])
         if fast:
             return K0_factor.solve(f), q0, np.zeros(0, bool)
-        u, closed = _with_supports(solve, static_stiffness(infra), f, supports, n)
+        u, closed = with_supports(solve, static_stiffness(infra), f, supports, n)
         return u, q0, closed
     kp = train.per_wheel("primary_stiffness_N_m")
     mw = train.per_wheel("wheelset_mass_kg")
@@ -276,7 +245,7 @@ def _static_state(infra: Infrastructure, train: Train, wheels: Wheels, settings:
          (np.concatenate([x.ravel() for x in rr]), np.concatenate([x.ravel() for x in cc]))),
         shape=(n + nq, n + nq))
     Ks = sp.block_diag([static_stiffness(infra), sp.csr_matrix(train.block("stiffness"))]) + coupling
-    sol, closed = _with_supports(solve, Ks, np.concatenate([f_u, f_q]), supports, n + nq)
+    sol, closed = with_supports(solve, Ks, np.concatenate([f_u, f_q]), supports, n + nq)
     return sol[:n], sol[n:], closed
 
 
@@ -421,7 +390,7 @@ def crossing_arrays(infra: Infrastructure, train: Train, profile: Profile, setti
     nw = train.n_wheels
     loads = -np.concatenate([static_wheel_loads_N(veh) for veh in train.vehicles])
     W, E, kappa, mw, kp, cp = _coupling_vectors(wheels, train, nm)
-    u0, q0, closed0 = _static_state(infra, train, wheels, settings, loads, shared.static)
+    u0, q0, closed0 = static_state(infra, train, wheels, settings, loads, shared.static)
     Mv, Cv = train.block("mass"), train.block("damping")
     veh_ainv = np.linalg.inv(train.block("stiffness") + nm[0] * Mv + nm[1] * Cv)
     B = train.wheel_map()
@@ -437,61 +406,12 @@ def crossing_arrays(infra: Infrastructure, train: Train, profile: Profile, setti
                           u0[ops.fac.perm].copy(), q0.copy(), closed0.copy())
 
 
-def simulate(infra: Infrastructure, train: Train, profile: Profile, settings: SolverSettings,
-             record_dofs: np.ndarray, cache: dict | None = None) -> RawResponse:
-    """Integrate one crossing; record the given infrastructure DOFs (natural numbering).
-
-    ``cache``: a dict kept across crossings of this same ``infra`` (e.g. a campaign's bridge
-    state): the factorised operators are stored there per time step and scheme and reused, so
-    many crossings cost one factorisation (results are identical to separate runs)."""
-    if settings.contact == "hertz":
-        from .hertz import simulate_hertz
-
-        return simulate_hertz(infra, train, profile, settings, record_dofs, cache)
-    clock = time.perf_counter
-    t_start = clock()
-    t_s = time_grid(infra.layout.travel_m, train.speed_m_s, settings.max_frequency_hz, settings.dt_s,
-                    settings.ttb2d_compat)
-    nm = newmark_constants(*scheme(settings.newmark), t_s[1] - t_s[0])
-    shared = cached_operators(infra, settings, t_s[1] - t_s[0], nm, cache)
-    t_factor = clock()
-    c = crossing_arrays(infra, train, profile, settings, t_s, shared)
-    t_schur = clock()
-    fac = shared.ops.fac
-    z = shared.z if settings.interaction else ColumnWindows.empty(infra.n_dofs)
-    nt, nw, nh = len(t_s), train.n_wheels, len(shared.h_k)
-    rec = np.asarray(record_dofs, np.int64)
-    out = _outputs(nt, len(rec), train.n_dofs, nw, nh)
-    u, q = c.u0.copy(), c.q0.copy()
-    integrate(fac.step_rows, fac.step_cols, fac.inv_diag, shared.ops.m_band, shared.ops.c_band, nm,
-              train.speed_m_s, GRAVITY_M_S2,
-              c.dofs_p, c.wheels.N, c.wheels.dN, c.wheels.d2N, c.W, c.E,
-              c.wheels.r_m, c.wheels.r_dot_m_s, c.wheels.r_ddot_m_s2,
-              c.wheel_mass, c.kp, c.cp, c.wheel_map, c.loads, c.veh_mass, c.veh_damp, c.veh_ainv,
-              c.veh_gravity, settings.interaction, c.s_inv, z.rows, z.lo, z.hi, z.index,
-              use_correction(shared.z, nw),
-              shared.h_dofs, shared.h_k, shared.h_c, shared.h_gap, shared.zh, shared.Ghh,
-              c.closed0.copy(), c.H, u, q, fac.inverse_perm[rec], *out)
-    t_end = clock()
-    timings = {"factorize": t_factor - t_start, "setup": t_schur - t_factor,
-               "integrate": t_end - t_schur}
-    return raw_response(c, rec, out, settings, infra.n_dofs + train.n_dofs, fac.bandwidth, timings)
-
-
-def _outputs(nt: int, n_rec: int, nq: int, nw: int, nh: int) -> tuple:
-    """Output arrays of the kernel: u, v, a (nt, n_rec); q, q̇, q̈ (nt, nq); z, ż, z̈, F (nt, nw);
-    support force and state (nt, nh); active-set passes (nt,)."""
-    return (*(np.empty((nt, n_rec)) for _ in range(3)), *(np.empty((nt, nq)) for _ in range(3)),
-            *(np.empty((nt, nw)) for _ in range(4)), np.zeros((nt, nh)), np.zeros((nt, nh), bool),
-            np.zeros(nt, np.int64))
-
-
 def raw_response(c: CrossingArrays, rec: np.ndarray, out: tuple, settings: SolverSettings,
                  n_dofs: int, bandwidth: int, timings: dict) -> RawResponse:
     """Check a finished crossing for divergence and wrap its outputs (sliced to its steps)."""
     nt = len(c.t_s)
     u, v, a, q, qd, qdd, z, zd, zdd, F, hforce, hclosed, passes = (x[:nt] for x in out)
-    _check_divergence(F, u, c.loads, c.t_s, settings)
+    check_divergence(F, u, c.loads, c.t_s, settings)
     capped = int((passes > ACTIVE_SET_MAX_ITERATIONS).sum())
     if capped:
         log.warning("hanging sleepers: the contact iteration hit its cap of %d passes in %d steps",
@@ -507,7 +427,7 @@ def raw_response(c: CrossingArrays, rec: np.ndarray, out: tuple, settings: Solve
     )
 
 
-def _check_divergence(force: np.ndarray, u: np.ndarray, loads: np.ndarray, t_s: np.ndarray,
+def check_divergence(force: np.ndarray, u: np.ndarray, loads: np.ndarray, t_s: np.ndarray,
                       settings: SolverSettings) -> None:
     """Contact forces beyond DIVERGENCE_FACTOR × the static wheel load, or non-finite forces or
     recorded displacements (moving forces: the forces are prescribed, the state is not)."""

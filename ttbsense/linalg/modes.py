@@ -11,7 +11,7 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse as sp
 
-from ..solver.banded import band_solve_multi, factorize, narrow_ordering
+from .banded import band_solve_multi, factorize, narrow_ordering
 
 
 def lowest_frequencies_hz(K: sp.spmatrix, M: sp.spmatrix, count: int = 3,

@@ -1,0 +1,77 @@
+"""Keep numba's on-disk cache of the compiled kernels consistent with their sources.
+
+numba keys each cached function by its own source file only, so a kernel that calls a function
+changed in another module keeps running the old code (seen while developing: the Hertzian kernel
+ran a superseded band product after `kernels.py` changed). Before the first kernel call of a
+process (`ensure_fresh`, called by `linalg.banded.factorize`, which every solve starts with), the
+cached kernels of all modules with compiled functions are dropped when any of their sources
+changed since the last check (a SHA-256 of the sources kept beside the cache). Importing the
+package writes nothing. Installed releases are unaffected: all their files are new at once.
+`is_warm` tells whether the compiled kernels are cached (else the first solve compiles them).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import re
+from pathlib import Path
+
+log = logging.getLogger(__name__)
+
+PACKAGE = Path(__file__).parent
+KERNEL = re.compile(r"^@numba\.njit", re.MULTILINE)
+STAMP = "__pycache__/ttbsense-kernels.sha256"
+_checked = False
+
+
+def compiled_modules(root: Path = PACKAGE) -> list[str]:
+    """The package's modules with numba kernels (relative paths, sorted)."""
+    return sorted(str(p.relative_to(root)) for p in root.rglob("*.py")
+                  if KERNEL.search(p.read_text(encoding="utf-8")))
+
+
+def _digest(root: Path, modules) -> str:
+    return hashlib.sha256(b"".join((root / m).read_bytes() for m in modules)).hexdigest()
+
+
+def refresh(root: Path = PACKAGE, modules=None) -> bool:
+    """Drop the cached kernels if the compiled modules' sources changed; True if it did."""
+    try:
+        modules = compiled_modules(root) if modules is None else modules
+        digest = _digest(root, modules)
+        stamp = root / STAMP
+        if stamp.is_file() and stamp.read_text() == digest:
+            return False
+        for m in modules:
+            for cached in ((root / m).parent / "__pycache__").glob(f"{Path(m).stem}.*.nb[ic]"):
+                cached.unlink(missing_ok=True)
+        stamp.parent.mkdir(parents=True, exist_ok=True)
+        stamp.write_text(digest)
+        log.debug("compiled-kernel cache dropped: the sources changed")
+        return True
+    except OSError:                   # read-only install: numba caches elsewhere, files all fresh
+        return False
+
+
+def ensure_fresh() -> None:
+    """`refresh` once per process, before the first kernel call."""
+    global _checked
+    if not _checked:
+        _checked = True
+        refresh()
+
+
+def is_warm(root: Path = PACKAGE) -> bool:
+    """True if the compiled kernels are cached for the current sources: the stamp matches them
+    and every module with kernels has numba's cache index files beside it (else the first solve
+    compiles, ~30 s)."""
+    try:
+        modules = compiled_modules(root)
+        stamp = root / STAMP
+        if not stamp.is_file() or stamp.read_text() != _digest(root, modules):
+            return False
+        return all(any(((root / m).parent / "__pycache__").glob(f"{Path(m).stem}.*.nbi"))
+                   for m in modules)
+    except OSError:
+        return True
