@@ -205,7 +205,7 @@ def test_support_law_a_fast_approaching_sleeper_with_an_open_gap_carries_nothing
     ballast approaching at 0.5 m/s has k·p + c·ṗ = −1378 + 29400 N > 0 (the old rule closed it:
     a force at a distance); it stays open until p > 0; at p > 0 while receding fast the force
     would pull, so it opens."""
-    from ttbsense.solver.kernels import _support_update
+    from ttbsense.solver.kernels import support_update
 
     k, c, g, a1 = np.array([1.3775e8]), np.array([5.88e4]), np.array([1e-3]), 2 / 1e-3
 
@@ -213,7 +213,7 @@ def test_support_law_a_fast_approaching_sleeper_with_an_open_gap_carries_nothing
         hTu = np.array([-g[0] - p])                 # p = −(hᵀu + g)
         hB = np.array([pdot + a1 * hTu[0]])         # ṗ = hᵀB̂ − a1·hᵀu
         state = np.array([closed])
-        _support_update(hTu, hB, k, c, g, a1, state, np.zeros(1, np.int64))
+        support_update(hTu, hB, k, c, g, a1, state, np.zeros(1, np.int64))
         return bool(state[0])
 
     assert not update(-1e-5, 0.5, False)            # open gap, fast approach: no contact
@@ -252,7 +252,7 @@ def test_sleeper_opening_equals_sleeper_minus_ballast_displacement():
     """`SleeperResponse.opening_m` against the sleeper and ballast DOFs of a run that records the
     whole model (bit-identical run): u_sleeper − u_ballast + gap, exactly; in the summary, the
     labels and the recording's extremes alike."""
-    from ttbsense.solver.coupled import simulate as integrate_crossing
+    from ttbsense.solver import simulate as integrate_crossing
 
     r = _hanging("bonded")
     infra = r.infrastructure
