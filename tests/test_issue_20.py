@@ -153,3 +153,44 @@ def test_help_shows_the_defaults(capsys):
         main(["plot", "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert "(default: 150)" in text and "(default: figures)" in text and "(default: False)" not in text
+
+
+def _short(hanging: bool):
+    from ttbsense.scenario import Scenario
+
+    d = {"name": "hanging" if hanging else "healthy", "train": {"preset": "Manchester_x1", "speed_km_h": 120},
+         "bridge": {"length_m": 12}, "geometry": {"approach_length_m": 6, "after_length_m": 3},
+         "solver": {"max_frequency_hz": 150}, "sensors": {"layouts": ["bridge_shm"], "seed": 1}}
+    if hanging:
+        d["track"] = {"hanging_sleepers": [{"from_bridge": -3, "gap_m": 0.001}]}
+        d["bridge"]["damage"] = [{"type": "stiffness_loss", "x_start_m": 5.0, "x_end_m": 6.5, "factor": 0.9}]
+    return simulate(Scenario.from_dict(d))
+
+
+def test_datasets_with_and_without_hanging_sleepers_concatenate(tmp_path):
+    """One schema whatever labels a dataset holds: no Arrow null columns, absent numbers null
+    (not NaN), derived labels as written (1 − 0.9 = 0.1)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from ttbsense.writers.parquet import CROSSING_TYPES, Crossing, write_dataset
+
+    roots = [write_dataset(tmp_path / name, [Crossing(0, "train", _short(name == "hanging"))])
+             for name in ("healthy", "hanging")]
+    for table in ("crossings.parquet", "sensors.parquet", "data/train-00000-of-00001.parquet"):
+        healthy, hanging = (pq.read_table(root / table) for root in roots)
+        assert healthy.schema.equals(hanging.schema), table
+        for field in healthy.schema:
+            t = field.type
+            assert not (pa.types.is_null(t) or (pa.types.is_list(t) and pa.types.is_null(t.value_type))), \
+                (table, field.name)
+        both = pa.concat_tables([healthy, hanging])                  # the shared schema, no promotion
+        assert both.num_rows == healthy.num_rows + hanging.num_rows
+    crossings = pa.concat_tables([pq.read_table(root / "crossings.parquet") for root in roots])
+    assert set(crossings.column_names) <= set(CROSSING_TYPES)        # every column has a declared type
+    rows = crossings.to_pylist()
+    assert rows[0]["damage_location_m"] is None and rows[0]["hanging_sleeper_min_gap_m"] is None
+    assert rows[0]["hanging_sleeper_positions_m"] == []
+    assert rows[1]["damage_severity"] == 0.1 and rows[1]["damage_extent_m"] == 1.5
+    assert rows[1]["damage_location_m"] == 5.75 and rows[1]["hanging_sleeper_positions_m"] == [-1.8]
+    assert rows[0]["speed_km_h"] == 120.0

@@ -17,7 +17,18 @@ from .damage.bridge import AddedMass, Crack, StiffnessLoss, SupportChange
 from .scenario import Scenario
 
 
+def _decimal(x: float) -> float:
+    """A derived label rounded to 12 significant digits: 1 − 0.9 is 0.1 as the recipe wrote it,
+    not 0.09999999999999998 (a float carries ~16, so nothing measured is lost)."""
+    return float(f"{x:.12g}")
+
+
 def _damage_record(d, scenario: Scenario) -> dict:
+    rec = _damage_values(d, scenario)
+    return {k: _decimal(v) if isinstance(v, float) else v for k, v in rec.items()}
+
+
+def _damage_values(d, scenario: Scenario) -> dict:
     if isinstance(d, StiffnessLoss):
         return {"type": d.kind, "location_m": 0.5 * (d.x_start_m + d.x_end_m),
                 "extent_m": d.x_end_m - d.x_start_m, "severity": 1 - d.factor}
@@ -56,14 +67,14 @@ def labels(scenario: Scenario, irregularity_seed: int | None = None) -> dict:
         "damage_severity": float(main["severity"]) if main else 0.0,
         "damage_json": json.dumps(damages),
         "hanging_sleeper_count": len(hanging),
-        "hanging_sleeper_positions_m": [float(x) for x, _ in hanging],   # from the bridge start
+        "hanging_sleeper_positions_m": [_decimal(x) for x, _ in hanging],   # from the bridge start
         "hanging_sleeper_gaps_m": [float(g) for _, g in hanging],
         "hanging_sleeper_min_gap_m": float(min((g for _, g in hanging), default=float("nan"))),
         "temperature_C": float(scenario.environment.temperature_C),
         "temperature_law": scenario.environment.temperature_law,
         "bridge_youngs_modulus_factor": float(scenario.environment.youngs_modulus_factor),
         "speed_m_s": float(scenario.speed_m_s),
-        "speed_km_h": float(scenario.speed_m_s * 3.6),
+        "speed_km_h": _decimal(scenario.speed_m_s * 3.6),
         "vehicle_set": scenario.train_name or ",".join(v.name for v in scenario.vehicles),
         "n_vehicles": len(scenario.vehicles),
         "payload_kg": [float(p) for p in scenario.payload_kg] or [0.0] * len(scenario.vehicles),

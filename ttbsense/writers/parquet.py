@@ -123,24 +123,53 @@ def crossings_table(crossings: list[Crossing]) -> pa.Table:
                                       "scenario_json": json.dumps(_jsonable(plain)),
                                       "solver_json": json.dumps(dataclasses.asdict(sc.solver))})
         obs_seed = r.observations[0].seed if r.scenario.sensors else None
-        rows.append({
+        rows.append(_absent_as_null({
             "crossing_id": c.crossing_id, "split": c.split, **c.levels(),
             "spawn_key": [int(k) for k in c.spawn_key],
             **r.labels(),
             "sensor_seed": obs_seed, **described[id(sc)][1], "dt_s": r.dt_s,
             "n_steps": r.n_steps, "contact_lost": r.contact_lost, "ttbsense_version": __version__,
-        })
+        }))
     return _settle_types(pa.Table.from_pylist(rows))
 
 
+_F, _I, _S, _B = pa.float64(), pa.int64(), pa.string(), pa.bool_()
+#: the type of every crossings.parquet column, whatever a dataset's crossings hold (a column
+#: all-empty or all-absent in one dataset is typed as in another, so the two concatenate)
+CROSSING_TYPES = {
+    "crossing_id": _I, "split": _S, "site_id": _I, "state_id": _I, "solve_id": _I, "realisation": _I,
+    "spawn_key": pa.list_(_I), "scenario": _S, "damaged": _B, "damage_count": _I, "damage_types": _S,
+    "damage_type": _S, "damage_location_m": _F, "damage_extent_m": _F, "damage_severity": _F,
+    "damage_json": _S, "hanging_sleeper_count": _I, "hanging_sleeper_positions_m": pa.list_(_F),
+    "hanging_sleeper_gaps_m": pa.list_(_F), "hanging_sleeper_min_gap_m": _F, "temperature_C": _F,
+    "temperature_law": _S, "bridge_youngs_modulus_factor": _F, "speed_m_s": _F, "speed_km_h": _F,
+    "vehicle_set": _S, "n_vehicles": _I, "payload_kg": pa.list_(_F), "train_mass_kg": _F,
+    "irregularity": _S, "irregularity_file": _S, "irregularity_seed": _I, "bridge": _S,
+    "bridge_length_m": _F, "track": _S, "bridge_start_m": _F, "bridge_end_m": _F,
+    "axle_x0_m": pa.list_(_F), "axle_enter_bridge_s": pa.list_(_F), "axle_leave_bridge_s": pa.list_(_F),
+    "monitored_sleepers_from_bridge": pa.list_(_I), "sleeper_opening_min_m": pa.list_(_F),
+    "sleeper_opening_max_m": pa.list_(_F), "sensor_seed": _I, "scenario_hash": _S, "scenario_toml": _S,
+    "scenario_json": _S, "solver_json": _S, "dt_s": _F, "n_steps": _I, "contact_lost": _B,
+    "ttbsense_version": _S,
+}
+
+
+def _absent_as_null(row: dict) -> dict:
+    """NaN marks an absent number in a label record (no damage, no hanging sleeper): null here."""
+    return {k: None if isinstance(v, float) and math.isnan(v) else v for k, v in row.items()}
+
+
 def _settle_types(tbl: pa.Table) -> pa.Table:
-    """Give all-null columns the type they have when filled, so every shard has one schema."""
+    """Cast every column to its `CROSSING_TYPES` type, so every shard and every dataset has one
+    schema; an undeclared column keeps its inferred type (all-null ones: float64, or list of)."""
     for i, field in enumerate(tbl.schema):
-        if pa.types.is_null(field.type):
-            name = field.name
-            kind = pa.int64() if name.endswith("seed") else pa.list_(pa.int64()) if name == "spawn_key" else pa.string() if name.endswith(("_json", "_toml")) \
-                else pa.float64()
-            tbl = tbl.set_column(i, name, tbl.column(i).cast(kind))
+        kind = CROSSING_TYPES.get(field.name)
+        if kind is None and pa.types.is_null(field.type):
+            kind = _F
+        elif kind is None and pa.types.is_list(field.type) and pa.types.is_null(field.type.value_type):
+            kind = pa.list_(_F)
+        if kind is not None and kind != field.type:
+            tbl = tbl.set_column(i, field.name, tbl.column(i).cast(kind))
     return tbl
 
 
