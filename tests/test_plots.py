@@ -59,6 +59,9 @@ UNITS = {
     "bridge_static_contours": ["Bridge-local x (m)", "Time t (s)", "(mm)", "(kN·m)", "(kN)"],
     "section_histories": ["Time t (s)", "(mm)", "(kN·m)", "(kN)", "(m/s²)"],
     "model_deformation": ["Track coordinate x (m)", "Rail w (mm)", "Sleeper w (mm)", "Bridge / ballast w (mm)"],
+    "model_rotation": ["Bridge-local x (m)", "Displacement w (mm)", "(mrad)"],
+    "bridge_modes": ["Bridge-local x (m)", "w / w_max (–)"],
+    "vehicle_position": ["Time t (s)", "Axle position x (m)", "Speed (km/h)", "Acceleration (m/s²)"],
     "irregularity": ["Track coordinate x (m)", "Time t (s)", "Elevation r (mm)", "(mm)"],
 }
 
@@ -266,3 +269,60 @@ def test_cli_plot_reports_a_bad_name(tmp_path, capsys):
     assert main(["plot", str(toml), "--figures", "contact_force_tim", "--out", str(tmp_path)]) == 2
     assert "Did you mean 'contact_force_time'" in capsys.readouterr().err
     assert not list(tmp_path.glob("*.png"))
+
+
+def test_rotation_snapshot_shows_the_results_rotation(figures, result):
+    """The drawn rotation is the result's θ at the instant of the largest deflection (mrad)."""
+    k = int(np.unravel_index(np.argmin(result.bridge.disp_m), result.bridge.disp_m.shape)[1])
+    ax_w, ax_r = _data_axes(figures["model_rotation"])
+    [line] = [ln for ln in ax_r.get_lines() if ln.get_label() == "deck rotation"]
+    np.testing.assert_allclose(line.get_ydata(), result.bridge.rotation_rad[:, k] * 1e3, rtol=1e-12)
+    [disp] = [ln for ln in ax_w.get_lines() if ln.get_label() == "deck displacement"]
+    assert disp.get_ydata().min() == pytest.approx(result.bridge.disp_m.min() * 1e3, rel=1e-12)
+    texts = " ".join(t.get_text() for t in ax_r.texts)
+    assert f"{result.bridge.rotation_rad[:, k].max() * 1e3:.4g}" in texts.replace("\N{MINUS SIGN}", "-")
+    fig = plots.model_rotation(result, time_s=0.5)
+    assert "t = 0.500 s" in fig.get_suptitle()
+    with pytest.raises(ScenarioError, match="plot time"):
+        plots.model_rotation(result, time_s=99.0)
+
+
+def test_bridge_modes_are_the_simply_supported_beams(figures, result, scenario):
+    """Frequencies equal the model's bridge frequencies (1e-6); healthy, they are
+    f_n = (n²π/2L²)√(EI/μ) within 0.5 % and the shapes sin(nπx/L) (MAC > 0.999)."""
+    from ttbsense.model import bridge_modes
+    from ttbsense.simulation import build
+
+    f, _ = bridge_modes(result.infrastructure, 4)
+    np.testing.assert_allclose(f, result.bridge.frequencies_hz[:4], rtol=1e-6)
+    healthy = tomllib.loads(SHORT_TOML)
+    del healthy["bridge"]["damage"]
+    infra = build(Scenario.from_dict(healthy)).infrastructure
+    f, shapes = bridge_modes(infra, 4)
+    x = infra.bridge.node_x_m - infra.layout.bridge_start_m
+    L = float(x[-1])
+    spec = Scenario.from_dict(healthy).bridge
+    for n in range(4):
+        closed = ((n + 1) ** 2 * np.pi / (2 * L ** 2)) * np.sqrt(spec.EI_Nm2 / spec.mass_kg_m)
+        assert f[n] == pytest.approx(closed, rel=5e-3)
+        s = np.sin((n + 1) * np.pi * x / L)
+        assert (s @ shapes[n]) ** 2 / ((s @ s) * (shapes[n] @ shapes[n])) > 0.999
+    f, _ = bridge_modes(result.infrastructure, 4)
+    axes = _data_axes(figures["bridge_modes"])
+    assert len(axes) == 4
+    for n, ax in enumerate(axes):
+        [line] = [ln for ln in ax.get_lines() if ln.get_label() == f"mode {n + 1}"]
+        assert np.abs(line.get_ydata()).max() == pytest.approx(1.0)
+        assert f"{f[n]:.4g} Hz" in ax.get_title(loc="left")
+    assert not _blank(plots.bridge_modes(scenario))                 # from the scenario, no run
+
+
+def test_vehicle_position_shows_every_axle_and_the_speed(figures, result):
+    ax_x, ax_v, ax_a = _data_axes(figures["vehicle_position"])
+    lines = [ln for ln in ax_x.get_lines()]
+    assert len(lines) == sum(v.wheel_x_m.shape[1] for v in result.vehicles)
+    assert max(ln.get_ydata().max() for ln in lines) == pytest.approx(result.vehicles[0].wheel_x_m.max())
+    [v] = ax_v.get_lines()
+    np.testing.assert_allclose(v.get_ydata(), result.scenario.speed_m_s * 3.6, rtol=1e-9)
+    [a] = ax_a.get_lines()
+    assert np.abs(a.get_ydata()).max() < 1e-6                       # constant speed

@@ -297,11 +297,13 @@ def main(argv: list[str] | None = None) -> int:
                       help="comma-separated figure names, or all: model_sketch, "
                            "vehicle_response, contact_force_time, contact_force_space, "
                            "bridge_contours, bridge_static_contours, section_histories, "
-                           "model_deformation, irregularity")
+                           "model_deformation, model_rotation, bridge_modes, vehicle_position, "
+                           "irregularity")
     plot.add_argument("--out", default="figures", help="output folder")
     plot.add_argument("--dpi", type=int, default=150, help="resolution [dots per inch]")
     plot.add_argument("--time-s", type=float, default=None,
-                      help="instant of model_deformation (default: the bridge's largest deflection)")
+                      help="instant of model_deformation and model_rotation (default: the bridge's "
+                           "largest deflection)")
     plot.set_defaults(func=_plot)
     cat = sub.add_parser("catalog", help="list catalog entries and their sources")
     cat.add_argument("kind", nargs="?", help=", ".join(CATALOG_KINDS) + " (default: all, without "

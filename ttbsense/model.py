@@ -168,6 +168,26 @@ def beam_frequencies_hz(K: sp.spmatrix, M: sp.spmatrix, fixed: np.ndarray, count
     return np.sqrt(np.clip(np.sort(lam), 0, None)) / (2 * np.pi)
 
 
+def bridge_modes(infra: Infrastructure, count: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    """The bare bridge's lowest ``count`` modes on its supports (as ``bridge_frequencies_hz``:
+    fixed DOFs removed, support springs kept): frequencies [Hz] (count,) and the vertical mode
+    shapes at the bridge nodes (count, n_nodes), each scaled to a largest |w| of 1 with that
+    largest value positive (K φ = ω² M φ by a dense solve of the bridge's 2 DOFs per node)."""
+    beam, n = infra.bridge, infra.stiffness.shape[0]
+    Kb, Mb = _beam_matrices(beam, n)
+    fixed, springs = _support_terms(infra.supports, beam, n)
+    sub = np.sort(np.concatenate([beam.dof_w, beam.dof_theta]))
+    free = sub[~fixed[sub]]
+    K = (Kb + springs.tocsr())[free][:, free].toarray()
+    lam, vec = scipy.linalg.eigh(K, Mb[free][:, free].toarray())
+    count = min(count, len(lam))
+    full = np.zeros((n, count))
+    full[free] = vec[:, :count]
+    shapes = full[beam.dof_w].T
+    peak = shapes[np.arange(count), np.argmax(np.abs(shapes), axis=1)]
+    return np.sqrt(np.clip(lam[:count], 0, None)) / (2 * np.pi), shapes / peak[:, None]
+
+
 def rayleigh_frequencies(omega: np.ndarray, n_fixed: int, ttb2d_compat: bool = False) -> tuple[float, float]:
     """(ω_a, ω_b) [rad/s] where the bridge's Rayleigh damping takes its ratio.
 

@@ -7,7 +7,8 @@ time s, position m. Bridge positions are bridge-local (0 = left end of the bridg
 says "track coordinate".
 
 Figures (``FIGURES``): model_sketch, vehicle_response, contact_force_time, contact_force_space,
-bridge_contours, bridge_static_contours, section_histories, model_deformation, irregularity.
+bridge_contours, bridge_static_contours, section_histories, model_deformation, model_rotation,
+bridge_modes, vehicle_position, irregularity.
 ``sensor_signals(t, clean, noisy, ...)`` plots any sensor's clean and noisy signals from arrays.
 """
 
@@ -823,12 +824,7 @@ def model_deformation(result, time_s: float | None = None,
     """
     b = result.bridge
     t = result.t_s
-    if time_s is None:
-        k = int(np.unravel_index(np.argmin(b.disp_m), b.disp_m.shape)[1])
-    else:
-        if not (t[0] - 1e-12 <= time_s <= t[-1] + 1e-12):
-            raise ScenarioError(f"plot time: got {time_s!r} s; allowed: {t[0]:g} … {t[-1]:.4g} s")
-        k = int(np.argmin(np.abs(t - time_s)))
+    k = _instant(result, time_s)
     st = track_response(result)
     lay = result.infrastructure.layout
     x0, L = lay.bridge_start_m, lay.bridge_length_m
@@ -886,6 +882,117 @@ def model_deformation(result, time_s: float | None = None,
              f"start; bridge min {_num(b.disp_m[:, k].min() * 1e3, '.4g')} mm")
     _suptitle(fig, "Model deformation (up positive)", result.scenario, extra)
     _legend_below(fig, handles, 8)
+    return fig
+
+
+def _instant(result, time_s: float | None) -> int:
+    """Step of ``time_s`` (checked), or of the bridge's largest deflection when None."""
+    t = result.t_s
+    if time_s is None:
+        return int(np.unravel_index(np.argmin(result.bridge.disp_m), result.bridge.disp_m.shape)[1])
+    if not (t[0] - 1e-12 <= time_s <= t[-1] + 1e-12):
+        raise ScenarioError(f"plot time: got {time_s!r} s; allowed: {t[0]:g} … {t[-1]:.4g} s")
+    return int(np.argmin(np.abs(t - time_s)))
+
+
+@_styled
+def model_rotation(result, time_s: float | None = None) -> Figure:
+    """Bridge deck rotation θ = ∂w/∂x along the bridge at one instant (default: when the bridge
+    deflects most), with its displacement for reference and the wheel positions (TTB-2D's
+    rotation snapshot, ``Calc.Plot.Model.P02``)."""
+    k = _instant(result, time_s)
+    b = result.bridge
+    x0 = _bridge_x0(result)
+    fig = _figure(12, 6.2)
+    ax_w, ax_r = fig.subplots(2, 1, sharex=True)
+    wheels = np.concatenate([v.wheel_x_m[k] for v in result.vehicles]) - x0
+    on = wheels[(wheels >= b.x_m[0]) & (wheels <= b.x_m[-1])]
+    for ax in (ax_w, ax_r):
+        ax.axhline(0, color="#444444", lw=0.6, zorder=1)
+        for i, xw in enumerate(on):
+            ax.axvline(xw, color="#7f8c8d", lw=0.7, ls=(0, (4, 3)), zorder=1,
+                       label="wheels on the bridge" if (i == 0 and ax is ax_w) else None)
+        for s in result.infrastructure.supports:
+            ax.plot(s.x_m, 0, "^", ms=8, color="#2c3e50", zorder=4, clip_on=False)
+    ax_w.plot(b.x_m, b.disp_m[:, k] * 1e3, color="#1f4e79", lw=1.4, zorder=3, label="deck displacement")
+    ax_w.set_ylabel("Displacement w (mm)")
+    theta = b.rotation_rad[:, k] * 1e3
+    ax_r.plot(b.x_m, theta, color="#b03a2e", lw=1.4, zorder=3, label="deck rotation")
+    for j in (int(np.argmin(theta)), int(np.argmax(theta))):
+        where = (b.x_m[j] - b.x_m[0]) / (b.x_m[-1] - b.x_m[0])      # keep the note inside
+        ax_r.annotate(f"{_num(theta[j], '.4g')} mrad at {b.x_m[j]:.2f} m", (b.x_m[j], theta[j]),
+                      textcoords="offset points", xytext=(0, 8 if theta[j] >= 0 else -14),
+                      ha="left" if where < 0.15 else "right" if where > 0.85 else "center",
+                      fontsize=8, color="#b03a2e")
+    _headroom(ax_r, 0.3)
+    ax_r.set_ylabel("Rotation θ = ∂w/∂x (mrad)")
+    ax_r.set_xlabel("Bridge-local x (m)")
+    ax_r.set_xlim(b.x_m[0], b.x_m[-1])
+    handles = [h for a in (ax_w, ax_r) for h in a.get_legend_handles_labels()[0]]
+    extra = (f"\nt = {result.t_s[k]:.3f} s, leading axle at {result.x_front_m[k] - x0:.2f} m from the "
+             f"bridge start; rotation positive anticlockwise (w rising with x)")
+    _suptitle(fig, "Bridge rotation snapshot", result.scenario, extra)
+    _legend_below(fig, handles, 4)
+    return fig
+
+
+@_styled
+def bridge_modes(obj, count: int = 4) -> Figure:
+    """The bare bridge's lowest natural frequencies and vertical mode shapes on its supports
+    (TTB-2D's ``calc_beam_modes``), from a Result, Model or Scenario (no crossing is run)."""
+    from .model import bridge_modes as modes
+
+    scenario, infra, _ = _sketch_parts(obj)
+    f_hz, shapes = modes(infra, count)
+    x = infra.bridge.node_x_m - infra.layout.bridge_start_m
+    fig = _figure(12, 1.9 * len(f_hz) + 1.6)
+    axes = fig.subplots(len(f_hz), 1, sharex=True, squeeze=False)[:, 0]
+    cols = mpl.colormaps["tab10"]
+    for n, ax in enumerate(axes):
+        ax.axhline(0, color="#444444", lw=0.6, zorder=1)
+        ax.plot(x, shapes[n], color=cols(n % 10), lw=1.5, zorder=3, label=f"mode {n + 1}")
+        for sp_ in infra.supports:
+            ax.plot(sp_.x_m, 0, "^", ms=7, color="#2c3e50", zorder=4, clip_on=False)
+        ax.set_ylim(-1.25, 1.25)
+        ax.set_ylabel(f"Mode {n + 1}\nw / w_max (–)")
+        ax.set_title(f"mode {n + 1}: f = {f_hz[n]:.4g} Hz", loc="left")
+    axes[-1].set_xlabel("Bridge-local x (m)")
+    axes[-1].set_xlim(x[0], x[-1])
+    _suptitle(fig, "Bridge frequencies and mode shapes (bare beam on its supports)", scenario,
+              "\nfrequencies " + ", ".join(f"{f:.4g}" for f in f_hz) + " Hz")
+    return fig
+
+
+@_styled
+def vehicle_position(result) -> Figure:
+    """Each vehicle's axle positions, speed and acceleration against time, with the bridge span
+    (TTB-2D's vehicle-position plot, ``Calc.Plot.P3_VehPos``)."""
+    t = result.t_s
+    lay = result.infrastructure.layout
+    fig = _figure(12, 8.0)
+    ax_x, ax_v, ax_a = fig.subplots(3, 1, sharex=True)
+    ax_x.axhspan(lay.bridge_start_m, lay.bridge_end_m, color=BRIDGE_SHADE, zorder=0, lw=0, label="bridge")
+    for k, veh in enumerate(result.vehicles):
+        c = WHEEL_COLOURS[k % len(WHEEL_COLOURS)]
+        for w in range(veh.wheel_x_m.shape[1]):
+            ax_x.plot(t, veh.wheel_x_m[:, w], color=c, lw=0.9, zorder=3,
+                      label=f"vehicle {k}: {veh.name}" if w == 0 and k < 8 else None)
+    speed = np.gradient(result.x_front_m, t)
+    ax_v.plot(t, speed * 3.6, color="#1f4e79", lw=1.2, label="speed (leading axle)")
+    ax_a.plot(t, np.gradient(speed, t), color="#1f4e79", lw=1.2, label="acceleration (leading axle)")
+    ax_x.set_ylabel("Axle position x (m)")
+    ax_v.set_ylabel("Speed (km/h)")
+    ax_a.set_ylabel("Acceleration (m/s²)")
+    span = max(0.05 * float(np.abs(speed).max()) * 3.6, 1.0)
+    ax_v.set_ylim(speed.min() * 3.6 - span, speed.max() * 3.6 + span)
+    a_hi = max(float(np.abs(np.gradient(speed, t)).max()), 0.1)
+    ax_a.set_ylim(-1.5 * a_hi, 1.5 * a_hi)
+    ax_a.set_xlabel("Time t (s)")
+    ax_a.set_xlim(t[0], t[-1])
+    for ax in (ax_x, ax_v, ax_a):
+        ax.legend(loc="upper left")
+    _suptitle(fig, "Vehicle position, speed and acceleration", result.scenario,
+              f"\nbridge from x = {lay.bridge_start_m:g} to {lay.bridge_end_m:g} m (track coordinate)")
     return fig
 
 
@@ -1012,9 +1119,13 @@ FIGURES: dict[str, Callable] = {
     "bridge_static_contours": bridge_static_contours,
     "section_histories": section_histories,
     "model_deformation": model_deformation,
+    "model_rotation": model_rotation,
+    "bridge_modes": bridge_modes,
+    "vehicle_position": vehicle_position,
     "irregularity": irregularity,
 }
-NEEDS_NO_RUN = frozenset({"model_sketch"})      # drawn from the scenario alone
+NEEDS_NO_RUN = frozenset({"model_sketch", "bridge_modes"})      # drawn from the scenario alone
+AT_AN_INSTANT = frozenset({"model_deformation", "model_rotation"})   # take ``time_s``
 
 
 def figure_names(names: str | Iterable[str] | None) -> list[str]:
@@ -1061,7 +1172,7 @@ def save_figures(result_or_scenario, names: str | Iterable[str] | None, out_dir:
     out_dir = Path(out_dir)
     paths = []
     for name in names:
-        fig = FIGURES[name](obj, time_s=time_s) if name == "model_deformation" else FIGURES[name](obj)
+        fig = FIGURES[name](obj, time_s=time_s) if name in AT_AN_INSTANT else FIGURES[name](obj)
         path = out_dir / f"{scenario.name}_{name}.png"
         with mpl.rc_context(STYLE), atomic_path(path) as tmp:
             fig.savefig(tmp, format="png", dpi=dpi)
