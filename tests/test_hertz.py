@@ -59,8 +59,13 @@ def test_static_compression_of_the_2d_axle_is_half_its_load_over_one_wheels_CH()
 
 
 def test_stiff_hertz_contact_converges_to_the_bonded_ttb2d_reference():
+    """C_H = 1e12 N/m^1.5 per wheel: displacement and moment within 1e-3 of TTB-2D's bonded run
+    (measured 5e-5, 7e-5), shear within 1e-3 (3e-4), peak |acceleration| within 1.5e-2 (7.5e-3:
+    the element-passing line of bonded wheels is gone)."""
     ref = json.loads(REFERENCE.read_text())["results"]["bridge"]
     r = run(1e12)
+    assert abs(r.bridge.shear_N.max() / ref["Shear_max_N"] - 1) <= 1e-3
+    assert abs(np.abs(r.bridge.accel_m_s2).max() / ref["Acc_absmax_mps2"] - 1) <= 1.5e-2
     for ours, key in ((r.bridge.disp_m.min(), "U_min_m"), (r.bridge.bending_moment_Nm.max(), "BM_max_Nm"),
                       (r.sections[0].disp_m.min(), None)):
         if key:
