@@ -406,3 +406,19 @@ def test_campaign_solves_skip_the_quasi_static_fields_and_nothing_else():
         np.testing.assert_array_equal(a.clean, b.clean)
     assert lean.summary()["bridge"]["static_disp_min_m"] is None
     assert full.summary()["bridge"]["static_disp_min_m"] < 0
+
+
+def test_inspect_prints_split_by_label_state_counts(serial, capsys):
+    from ttbsense.cli import main
+
+    assert main(["inspect", str(serial)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    head = next(i for i, line in enumerate(out) if line.startswith("split "))
+    assert out[head].split() == ["split", "healthy", "states", "damaged", "states", "healthy", "crossings",
+                                 "damaged", "crossings", "sites"]
+    rows = {line.split()[0]: [int(x) for x in line.split()[1:]] for line in out[head + 1:head + 3]}
+    states = open_dataset(serial).card["split_label_states"]
+    for split, (h, d, hc, dc, sites) in rows.items():
+        assert (h, d) == (states[split]["healthy"]["states"], states[split]["damaged"]["states"])
+        assert (hc, dc, sites) == (states[split]["healthy"]["crossings"], states[split]["damaged"]["crossings"], 1)
+    assert any(line.startswith("damage location_m, severity") for line in out)

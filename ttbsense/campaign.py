@@ -431,6 +431,7 @@ def assign_splits(recipe: Recipe, tasks: list[Task]) -> list[Task]:
         for g, members in groups.items():
             value = _get(members[0].scenario, rule["hold_out"])
             split_of[g] = next((n for n in names if rule[n][0] <= value <= rule[n][1]), "train")
+        names = names if "train" in names else [*names, "train"]          # where the rest goes
     else:
         rng = np.random.default_rng(np.random.SeedSequence(recipe.seed, spawn_key=(SPLIT_SEED_KEY,)))
         order = list(groups)

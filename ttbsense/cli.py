@@ -113,10 +113,39 @@ def _inspect(args) -> int:
             print(f"{col}: {dict(sorted(counts.items(), key=lambda kv: str(kv[0])))}")
     if "state_id" in c.column_names:
         print(split_table(c))
+        cells = cell_table(c)
+        if cells:
+            print(cells)
     if incomplete is not None:
         print(f"ttbsense: warning: {incomplete}", file=sys.stderr)
         return 1
     return 0
+
+
+MAX_CELLS = 30     # damage (location, severity) cells listed by `ttbsense inspect`
+
+
+def _columns(rows: list[list[str]]) -> str:
+    width = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    return "\n".join("  ".join(cell.rjust(w) if i else cell.ljust(w) for i, (cell, w) in enumerate(zip(r, width)))
+                     for r in rows)
+
+
+def cell_table(crossings) -> str:
+    """Damaged states per split in each (damage location, severity) cell, when the design has
+    at most `MAX_CELLS` of them ("" otherwise)."""
+    cols = [crossings[k].to_pylist() for k in ("split", "state_id", "damaged", "damage_location_m", "damage_severity")]
+    per: dict[tuple, dict[str, set]] = {}
+    for split, state, damaged, loc, sev in zip(*cols):
+        if damaged:
+            per.setdefault((loc, sev), {}).setdefault(split, set()).add(state)
+    splits = sorted({s for by in per.values() for s in by})
+    if not per or len(per) > MAX_CELLS:
+        return ""
+    rows = [["damage location_m, severity", *(f"{s} states" for s in splits)]]
+    for (loc, sev), by in sorted(per.items()):
+        rows.append([f"{loc:g}, {sev:g}", *(str(len(by.get(s, ()))) for s in splits)])
+    return _columns(rows)
 
 
 def split_table(crossings) -> str:
@@ -132,9 +161,7 @@ def split_table(crossings) -> str:
     for split, by in states.items():
         rows.append([split, *(str(by.get(lab, {}).get("states", 0)) for lab in labels),
                      *(str(by.get(lab, {}).get("crossings", 0)) for lab in labels), str(len(sites[split]))])
-    width = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    return "\n".join("  ".join(cell.rjust(w) if i else cell.ljust(w) for i, (cell, w) in enumerate(zip(r, width)))
-                     for r in rows)
+    return _columns(rows)
 
 
 def _view(args) -> int:
