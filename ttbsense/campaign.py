@@ -486,14 +486,9 @@ SECONDS_PER_SOLVE = 0.07
 SECONDS_PER_STATE = 0.09
 
 
-def estimated_dofs(layout) -> int:
-    """Infrastructure DOFs of a layout (rail and bridge w, θ per node, two per sleeper), ±5 %."""
-    return 2 * (layout.rail_elements + 1) + 2 * layout.n_sleepers + 2 * (layout.bridge_elements + 1)
-
-
 def validate(recipe: Recipe, tasks: list[Task]) -> dict:
     """Build every scenario before any work; samples per sensor, time and size estimates."""
-    from .simulation import layout_of
+    from .simulation import estimated_dofs, preflight
     from .solver.newmark import time_grid
 
     samples = 0
@@ -502,10 +497,10 @@ def validate(recipe: Recipe, tasks: list[Task]) -> dict:
     for t in tasks:
         try:
             sc = Scenario.from_dict(t.scenario)
+            sol = sc.solver
+            layout = preflight(sc)
         except ScenarioError as err:
             raise ScenarioError(f"recipe {recipe.name!r}, crossing {t.solve}: {err}") from None
-        sol = sc.solver
-        layout = layout_of(sc)
         t_s = time_grid(layout.travel_m, sc.speed_m_s, sol.max_frequency_hz, sol.dt_s, sol.ttb2d_compat)
         cpu_s += SECONDS_PER_SOLVE + SECONDS_PER_DOF_STEP * len(t_s) * estimated_dofs(layout)
         for s in sc.sensors:

@@ -136,6 +136,9 @@ def synthesize_profile(psd: IrregularityPSD | str, length_m: float, dx_m: float 
     return Profile(np.arange(n_x) * dx, h, f"psd:{psd.name}", seed)
 
 
+MAX_PROFILE_BYTES = 128 * 2**20    # read before any parsing: a larger file is refused by its size
+
+
 def _read_columns(path: Path) -> tuple[list[str], Callable[[str], np.ndarray]]:
     """Column names and a reader(name) -> array for a .csv or .parquet file."""
     if path.suffix.lower() == ".csv":
@@ -155,6 +158,9 @@ def load_profile(path: str | Path) -> Profile:
     where = f"profile file {str(path)!r}"
     require(path.suffix.lower() in _SUFFIXES, where, path.suffix, "a .csv or .parquet file")
     require(path.is_file(), where, "no such file", "an existing file")
+    size = path.stat().st_size
+    require(size <= MAX_PROFILE_BYTES, where, f"{size / 2**20:.0f} MiB", f"at most {MAX_PROFILE_BYTES / 2**20:g} MiB "
+            "(a profile sampled every 1 cm over 100 km; resample it or cut it to the model's length)")
     try:
         columns, read = _read_columns(path)
     except Exception as err:  # unreadable / corrupt file

@@ -6,6 +6,7 @@ are errors that suggest the closest valid one.
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import math
 from dataclasses import dataclass
@@ -325,8 +326,8 @@ def _with_sensors(scenario: Scenario, table: dict) -> Scenario:
     extra = table.get("sensor", [])
     require(isinstance(extra, list), "sensors.sensor", extra, "a list of sensor tables")
     sensors += [sensor_from_dict(d, f"sensors.sensor[{i}]") for i, d in enumerate(extra)]
-    ids = [s.id for s in sensors]
-    dup = sorted({i for i in ids if ids.count(i) > 1})
+    ids = collections.Counter(s.id for s in sensors)                 # linear in the sensors
+    dup = sorted(i for i, n in ids.items() if n > 1)
     require(not dup, "sensors", f"duplicate ids {dup}", "unique sensor ids")
     seed = table.get("seed")
     require(seed is None or (isinstance(seed, int) and seed >= 0), "sensors.seed", seed, "an integer >= 0")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import math
 import time
 from dataclasses import dataclass
 
@@ -20,7 +21,7 @@ from .result import (BridgeResponse, Result, SectionResponse, SleeperResponse, T
                      VehicleResponse)
 from .scenario import Scenario
 from .sensors.chain import observe
-from .sensors.quantities import track_dofs, validate
+from .sensors.quantities import track_dofs
 from .solver import simulate as integrate_crossing
 from .solver.crossing import RawResponse, Train
 from .vehicle import vehicle_frequencies_hz, vehicle_model
@@ -51,6 +52,89 @@ def layout_of(scenario: Scenario) -> Layout:
         train_length_m=tl, approach_length_m=g.approach_length_m, after_length_m=g.after_length_m,
         rail_elements_per_sleeper=g.rail_elements_per_sleeper,
         bridge_elements_per_sleeper=g.bridge_elements_per_sleeper, reduced_track=g.reduced_track)
+
+
+#: Limits a crossing is checked against before any work (`preflight`); beyond them the error
+#: says which setting to change. Memory: the solver's stored A₀⁻¹ columns at the running beam
+#: (8 bytes × running-beam DOFs × DOFs) plus the recorded histories.
+MAX_STEPS = 2_000_000
+MIN_STEPS = 10
+MAX_MEMORY_BYTES = 6 * 2**30
+
+
+def estimated_dofs(layout: Layout) -> int:
+    """Infrastructure DOFs of a layout (rail and bridge w, θ per node, two per sleeper), ±5 %."""
+    return 2 * (layout.rail_elements + 1) + 2 * layout.n_sleepers + 2 * (layout.bridge_elements + 1)
+
+
+def estimated_steps(scenario: Scenario, layout: Layout) -> int:
+    """Time steps of the crossing (`solver.newmark.time_grid`), without building the grid."""
+    sol = scenario.solver
+    f = sol.max_frequency_hz
+    if not (isinstance(f, (int, float)) and 0 < f < math.inf):
+        raise ScenarioError(f"solver.max_frequency_hz: got {f}; allowed: a finite number > 0")
+    dt = sol.dt_s if sol.dt_s is not None else 1 / (2 * f)
+    if not (isinstance(dt, (int, float)) and 0 < dt < math.inf):
+        raise ScenarioError(f"solver.dt_s: got {dt}; allowed: a finite number > 0")
+    return max(math.ceil(layout.travel_m / scenario.speed_m_s / dt - 1e-9), 1)
+
+
+def estimated_bytes(scenario: Scenario, layout: Layout, n_steps: int) -> tuple[int, int]:
+    """Peak memory of a crossing's solve, roughly: (the A₀⁻¹ columns at the running beam for the
+    wheel coupling, the histories of bridge, sensors, vehicles and wheels: u, v, a per step)."""
+    n = estimated_dofs(layout)
+    running = 2 * ((layout.rail_elements if scenario.track is not None else layout.bridge_elements) + 1)
+    columns = 8 * running * n if scenario.solver.interaction else 0
+    wheels = sum(len(v.axle_offsets_m) for v in scenario.vehicles)
+    recorded = 2 * (layout.bridge_elements + 1) + len(scenario.sensors) + 10 * len(scenario.vehicles) + 12 * wheels
+    return columns, 8 * 3 * recorded * (n_steps + 1)
+
+
+def preflight(scenario: Scenario) -> Layout:
+    """Check a scenario against its layout and the resource limits before any work: sensor,
+    sleeper and wheel-defect positions, sensor filters against the solver and sensor rates,
+    step count and memory. Returns the layout."""
+    from .sensors.quantities import check_filters, validate
+
+    layout = layout_of(scenario)
+    n_steps = estimated_steps(scenario, layout)
+    sol = scenario.solver
+    what = "solver.dt_s" if sol.dt_s is not None else "solver.max_frequency_hz"
+    value = sol.dt_s if sol.dt_s is not None else sol.max_frequency_hz
+    crossing = (f"{n_steps} time steps over the crossing ({layout.travel_m:.6g} m at {scenario.speed_m_s:.6g} m/s: "
+                "bridge.length_m, geometry.approach_length_m / after_length_m, train.speed_km_h)")
+    if n_steps > MAX_STEPS:
+        raise ScenarioError(f"{what}: got {value}, {crossing}; allowed: at most {MAX_STEPS} steps (a larger "
+                            "solver.dt_s or a lower max_frequency_hz, or a shorter crossing)")
+    if n_steps < MIN_STEPS:
+        raise ScenarioError(f"{what}: got {value}, {crossing}; allowed: at least {MIN_STEPS} steps (a higher "
+                            "solver.max_frequency_hz or a smaller dt_s)")
+    columns, histories = estimated_bytes(scenario, layout, n_steps)
+    if columns + histories > MAX_MEMORY_BYTES:
+        change = ("shorten geometry.approach_length_m / after_length_m or bridge.length_m, or coarsen the mesh"
+                  if columns > histories else
+                  f"fewer sensors (now {len(scenario.sensors)}), a larger solver.dt_s or a shorter crossing")
+        raise ScenarioError(
+            f"geometry: a model of ~{estimated_dofs(layout)} DOFs over {n_steps} steps needs "
+            f"~{(columns + histories) / 2**30:.1f} GiB; allowed: at most {MAX_MEMORY_BYTES / 2**30:g} GiB ({change})")
+    for spec in scenario.sensors:
+        validate(spec, scenario, layout)
+        check_filters(spec, 1 / (scenario.solver.dt_s or 1 / (2 * scenario.solver.max_frequency_hz)))
+    if scenario.track is not None:
+        lo, hi = -layout.n_approach_sleepers, layout.n_sleepers - 1 - layout.n_approach_sleepers
+        bad = [k for k in scenario.sleepers_from_bridge if not lo <= k <= hi]
+        if bad:
+            raise ScenarioError(f"output.sleepers_from_bridge: got {list(scenario.sleepers_from_bridge)}; "
+                                f"allowed: sleepers {lo} … {hi}")
+    for i, d in enumerate(scenario.defects):
+        if hasattr(d, "vehicle") and hasattr(d, "wheel"):        # a wheel defect
+            f = f"track.defects[{i}]"
+            if not (0 <= d.vehicle < len(scenario.vehicles)):
+                raise ScenarioError(f"{f}.vehicle: got {d.vehicle}; allowed: 0 … {len(scenario.vehicles) - 1}")
+            n_wh = len(scenario.vehicles[d.vehicle].axle_offsets_m)
+            if not (0 <= d.wheel < n_wh):
+                raise ScenarioError(f"{f}.wheel: got {d.wheel}; allowed: 0 … {n_wh - 1} (vehicle {d.vehicle})")
+    return layout
 
 
 def profile_of(scenario: Scenario, layout: Layout) -> Profile:
@@ -120,11 +204,10 @@ class CrossingRunner:
 def _simulate(scenario: Scenario, observe_sensors: bool, infra: Infrastructure | None,
               cache: dict, quasi_static: bool = True, record_track: bool = False) -> Result:
     start = time.perf_counter()
+    preflight(scenario)
     model = build(scenario, infra)
     built = time.perf_counter()
     infra = model.infrastructure
-    for spec in scenario.sensors:
-        validate(spec, scenario, infra)
     sensor_dofs = np.unique(np.concatenate(
         [np.zeros(0, int)] + [track_dofs(spec, infra) for spec in scenario.sensors])).astype(int)
     monitored = infra.sleeper_support_dofs[monitored_sleepers(infra, scenario.sleepers_from_bridge)]

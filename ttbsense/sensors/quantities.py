@@ -27,8 +27,23 @@ def track_dofs(spec: SensorSpec, infra) -> np.ndarray:
     return np.zeros(0, int)
 
 
-def validate(spec: SensorSpec, scenario, infra) -> None:
-    """Placement checks with errors naming the sensor and field."""
+def check_filters(spec: SensorSpec, solver_rate_hz: float) -> None:
+    """The sensor's rate and filters against the solver rate and its own Nyquist frequency."""
+    f = f"sensors[{spec.id!r}]"
+    if spec.rate_hz > solver_rate_hz * (1 + 1e-9):
+        raise ScenarioError(f"{f}.rate_hz: got {spec.rate_hz}; allowed: <= the solver rate "
+                            f"{solver_rate_hz:.6g} Hz (raise solver.max_frequency_hz to sample faster)")
+    top = min(spec.rate_hz, solver_rate_hz) / 2
+    if spec.highpass_hz is not None and not spec.highpass_hz < 0.9 * top:
+        raise ScenarioError(f"{f}.highpass_hz: got {spec.highpass_hz}; allowed: below 0.9 × the Nyquist "
+                            f"frequency {top:.6g} Hz (rate_hz / 2)")
+    if spec.highpass_hz is not None and spec.bandwidth_hz is not None and spec.highpass_hz >= spec.bandwidth_hz:
+        raise ScenarioError(f"{f}.highpass_hz: got {spec.highpass_hz}; allowed: below bandwidth_hz "
+                            f"({spec.bandwidth_hz})")
+
+
+def validate(spec: SensorSpec, scenario, layout) -> None:
+    """Placement checks against the layout, with errors naming the sensor and field."""
     f = f"sensors[{spec.id!r}]"
     n_veh = len(scenario.vehicles)
     if spec.where in ("vehicle", "wheel"):
@@ -45,24 +60,24 @@ def validate(spec: SensorSpec, scenario, infra) -> None:
             raise ScenarioError(f"{f}.position_m: got {spec.position_m}; allowed: ±{half:.3g} m "
                                 "along the body from its centre of gravity")
     elif spec.where == "bridge":
-        L = infra.bridge.node_x_m[-1] - infra.bridge.node_x_m[0]
+        L = layout.bridge_length_m
         if spec.x_m is None or not 0 <= spec.x_m <= L + 1e-9:
             raise ScenarioError(f"{f}.x_m: got {spec.x_m}; allowed: 0 … {L:.4g} m on the bridge")
         if spec.kind == "strain_gauge" and spec.y_m is None and scenario.bridge.section_depth_m is None:
             raise ScenarioError(f"{f}.y_m: the bridge has no section_depth_m; give y_m, the distance "
                                 "of the gauge from the neutral axis (negative below)")
     elif spec.where == "rail":
-        lay = infra.layout
-        if infra.rail is None:
+        lay = layout
+        if scenario.track is None:
             raise ScenarioError(f"{f}.kind: the track-less mode has no rail")
         lo, hi = -lay.bridge_start_m, lay.model_length_m - lay.bridge_start_m
         if spec.x_m is None or not lo <= spec.x_m <= hi:
             raise ScenarioError(f"{f}.x_m: got {spec.x_m}; allowed: {lo:.4g} … {hi:.4g} m from the "
                                 "bridge start along the rail")
     elif spec.where == "sleeper":
-        lay = infra.layout
+        lay = layout
         lo, hi = -lay.n_approach_sleepers, lay.n_sleepers - 1 - lay.n_approach_sleepers
-        if infra.rail is None or spec.sleeper_from_bridge is None or not lo <= spec.sleeper_from_bridge <= hi:
+        if scenario.track is None or spec.sleeper_from_bridge is None or not lo <= spec.sleeper_from_bridge <= hi:
             raise ScenarioError(f"{f}.sleeper_from_bridge: got {spec.sleeper_from_bridge}; "
                                 f"allowed: {lo} … {hi}")
 

@@ -68,6 +68,16 @@ class SensorSpec:
         require(isinstance(self.id, str) and self.id, "sensors.id", self.id, "a non-empty string")
         if self.kind not in KINDS:
             raise unknown_name(f"{f}.kind", str(self.kind), KINDS)
+        for name in ("rate_hz", "bandwidth_hz", "highpass_hz", "noise_density", "drift_per_sqrt_s", "gain_error",
+                     "bias", "dropout_probability", "clock_offset_s", "jitter_s", "position_m", "x_m", "y_m"):
+            v = getattr(self, name)
+            require(v is None or (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)),
+                    f"{f}.{name}", v, "a finite number")
+        for name in ("vehicle", "wheel", "bogie", "sleeper_from_bridge"):
+            v = getattr(self, name)
+            require(v is None or (isinstance(v, int) and not isinstance(v, bool)), f"{f}.{name}", v, "an integer")
+        require(isinstance(self.range, (int, float)) and not isinstance(self.range, bool) and not math.isnan(self.range),
+                f"{f}.range", self.range, "a number > 0 or inf")
         require(self.rate_hz > 0, f"{f}.rate_hz", self.rate_hz, "> 0")
         for name in ("bandwidth_hz", "highpass_hz"):
             v = getattr(self, name)

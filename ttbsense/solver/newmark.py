@@ -58,8 +58,8 @@ def time_grid(travel_m: float, speed_m_s: float, max_frequency_hz: float,
     """
     if not (speed_m_s > 0 and math.isfinite(speed_m_s)):
         raise ScenarioError(f"train.speed: got {speed_m_s} m/s; allowed: > 0")
-    if not max_frequency_hz > 0:
-        raise ScenarioError(f"solver.max_frequency_hz: got {max_frequency_hz}; allowed: > 0")
+    if not 0 < max_frequency_hz < math.inf:
+        raise ScenarioError(f"solver.max_frequency_hz: got {max_frequency_hz}; allowed: a finite number > 0")
     limit = 1 / (2 * max_frequency_hz)
     if dt_s is not None and not (0 < dt_s <= limit * (1 + 1e-9)):
         raise ScenarioError(
