@@ -10,7 +10,6 @@ filters, resource limits); one in ten cheap ones is simulated. ``-m slow`` runs 
 from __future__ import annotations
 
 import copy
-import dataclasses
 import functools
 import math
 from pathlib import Path
@@ -27,7 +26,7 @@ from ttbsense.simulation import estimated_dofs, estimated_steps, preflight, simu
 from ttbsense.tomlfile import read_toml
 
 ROOT = Path(__file__).parents[1]
-SIMULATE_MAX_WORK = 3e6          # DOFs × steps of a fuzzed crossing that is also simulated (~0.1 s)
+SIMULATE_MAX_WORK = 1.2e7        # DOFs × steps of a fuzzed crossing that is also simulated (~0.3 s)
 
 BAD_VALUES = ["x", "", "../../x", True, False, [1.0], [], [["a"]], {}, {"zz_unknown": 1}, math.nan, math.inf,
               -math.inf, -1, -1.0, 0, 0.0, 2.7, -1e300, 1e300, 10**18, 1e-300]
@@ -36,7 +35,8 @@ BAD_VALUES = ["x", "", "../../x", True, False, [1.0], [], [["a"]], {}, {"zz_unkn
 #: the key whose check failed): a bridge length moves every position on it, a length or speed
 #: changes the step count and the model size, a changed sleeper layout moves the sleepers.
 RELATED = {
-    "length_m": ("sections_m", "supports", "x_m", "location_m", "time steps", "GiB", "sleeper", "from_bridge"),
+    "length_m": ("sections_m", "supports", "x_m", "x_start_m", "x_end_m", "location_m", "time steps", "GiB",
+                 "sleeper", "from_bridge"),
     "speed_km_h": ("train.speed", "time steps"), "speed_m_s": ("train.speed", "time steps"),
     "approach_length_m": ("time steps", "GiB", "x_m", "sleeper", "from_bridge"),
     "after_length_m": ("time steps", "GiB", "x_m", "sleeper", "from_bridge"),
@@ -48,6 +48,7 @@ RELATED = {
     "vehicles": ("vehicle", "wheel", "position_m", "time steps"),
     "rate_hz": ("highpass_hz",), "bandwidth_hz": ("highpass_hz",),
     "layouts": ("sensors",), "id": ("sensors",),
+    "severity": ("factor",), "location_m": ("x_start_m",), "extent_m": ("x_start_m",),
     "rail_elements_per_sleeper": ("GiB", "time steps"), "bridge_elements_per_sleeper": ("GiB", "time steps"),
     "bridge_element_length_m": ("GiB", "time steps"),
 }
@@ -81,7 +82,8 @@ def _at(data, path):
 
 @st.composite
 def mutants(draw, docs):
-    """(document name, mutated data, its folder, the key the error must name, what was done)."""
+    """(document name, mutated data, its folder, the keys one of which the error must name, what was
+    done)."""
     name = draw(st.sampled_from(sorted(docs)))
     data, folder = copy.deepcopy(docs[name][0]), docs[name][1]
     paths = list(_paths(data))
@@ -90,9 +92,10 @@ def mutants(draw, docs):
         tables = [p for p in [(), *paths] if isinstance(_at(data, p), dict)]
         path = draw(st.sampled_from(tables))
         _at(data, path)["zz_unknown"] = draw(st.sampled_from(BAD_VALUES))
-        return name, data, folder, "zz_unknown", f"add zz_unknown to {path}"
+        return name, data, folder, ["zz_unknown"], f"add zz_unknown to {path}"
     path = draw(st.sampled_from(paths))
     parent = _at(data, path[:-1])
+    before = parent[path[-1]]
     if kind == "delete":
         del parent[path[-1]]
         done = f"delete {path}"
@@ -100,14 +103,21 @@ def mutants(draw, docs):
         value = copy.deepcopy(draw(st.sampled_from(BAD_VALUES)))
         parent[path[-1]] = value
         done = f"set {path} = {value!r}"
-    key = next((k for k in reversed(path) if isinstance(k, str)), None)
-    return name, data, folder, key, done
+    keys = [k for k in path if isinstance(k, str) and k not in RECIPE_WORDS]
+    # the key itself; for a table emptied or deleted, its table or its own keys may be named
+    names = (keys[-1:] + (keys[-2:-1] if kind == "delete" or path[-1] in RECIPE_WORDS else [])
+             + (list(before) if isinstance(before, dict) else []))
+    return name, data, folder, names, done
 
 
-def assert_names(err: Exception, key: str, done: str) -> None:
+#: Words of a recipe's distribution tables: a mutation inside one is named by its parameter.
+RECIPE_WORDS = {"uniform", "normal", "loguniform", "integers", "choice", "grid", "min", "max", "weights", "level"}
+
+
+def assert_names(err: Exception, keys: list[str], done: str) -> None:
     msg = str(err)
-    names = [key, key.rsplit(".", 1)[-1], *RELATED.get(key.rsplit(".", 1)[-1], ())]
-    assert any(n in msg for n in names), f"{done}: the error does not name {key!r}: {msg}"
+    names = [n for k in keys for n in (k, k.rsplit(".", 1)[-1], *RELATED.get(k.rsplit(".", 1)[-1], ()))]
+    assert any(n in msg for n in names), f"{done}: the error does not name {keys}: {msg}"
 
 
 def check_result(result) -> None:
@@ -121,36 +131,35 @@ def check_result(result) -> None:
 
 
 def check_scenario(case, run: bool) -> str:
-    name, data, folder, key, done = case
+    name, data, folder, keys, done = case
     try:
         sc = Scenario.from_dict(data, folder)
         layout = preflight(sc)
     except ScenarioError as err:
-        assert_names(err, key, done)
+        assert_names(err, keys, done)
         return "error"
     if run and estimated_dofs(layout) * estimated_steps(sc, layout) <= SIMULATE_MAX_WORK:
         try:
             check_result(simulate(sc))
         except USER_ERRORS as err:              # e.g. a diverging solve, with its message
-            assert_names(err, key, done)
+            assert_names(err, keys, done)
             return "error"
         return "simulated"
     return "valid"
 
 
 def check_recipe(case) -> str:
-    name, data, folder, key, done = case
+    name, data, folder, keys, done = case
     try:
         recipe = recipe_from_dict(data, folder)
-        small = dataclasses.replace(recipe, crossings=min(recipe.crossings, 3))
-        validate(small, plan(small))
+        validate(recipe, plan(recipe)[:3])          # the plan whole (its splits), three solves built
     except ScenarioError as err:
-        assert_names(err, key, done)
+        assert_names(err, keys, done)
         return "error"
     return "valid"
 
 
-FAST = settings(max_examples=150, deadline=None, derandomize=True, database=None,
+FAST = settings(max_examples=300, deadline=None, derandomize=True, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 LONG = settings(max_examples=6000, deadline=None, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])

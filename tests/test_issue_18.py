@@ -366,3 +366,101 @@ def test_a_read_only_folder_is_one_line(tmp_path, capsys):
     finally:
         ro.chmod(0o755)
     assert "Permission denied" in capsys.readouterr().err
+
+
+NAN, INF = float("nan"), float("inf")
+SMALL = {"train": {"preset": "Manchester_x1", "speed_km_h": 120}, "bridge": {"length_m": 10},
+         "geometry": {"approach_length_m": 3, "after_length_m": 2}, "solver": {"max_frequency_hz": 100}}
+
+
+def accel(**fields):
+    return {"sensors": {"sensor": [{"id": "a", "kind": "bridge_accelerometer", "x_m": 5.0, **fields}]}}
+
+
+BAD_SCENARIOS = [   # (changes to SMALL, the key the message must name): every example of the issue
+    *[(accel(**{k: v}), k) for k in ("gain_error", "bias", "clock_offset_s", "noise_density", "drift_per_sqrt_s")
+      for v in (NAN, INF)],
+    (accel(x_m=NAN), "x_m"),
+    ({"sensors": {"sensor": [{"id": "b", "kind": "body_accelerometer", "position_m": NAN}]}}, "position_m"),
+    ({"sensors": {"sensor": [{"id": "s", "kind": "strain_gauge", "x_m": 5.0, "y_m": INF}]}}, "y_m"),
+    ({"track": {"defects": [{"type": "step", "x_from_bridge_m": 5.0, "height_m": NAN}]}}, "height_m"),
+    ({"track": {"defects": [{"type": "dipped_joint", "x_from_bridge_m": NAN, "angle_rad": 0.01}]}}, "x_from_bridge_m"),
+    ({"bridge": {"length_m": 10, "damage": [{"type": "crack", "x_m": 5, "depth_ratio": 0.2,
+                                             "section_depth_m": -3}]}}, "section_depth_m"),
+    ({"solver": {"max_frequency_hz": 0.01}}, "max_frequency_hz"),
+    ({"solver": {"max_frequency_hz": INF}}, "max_frequency_hz"),
+    ({"solver": {"max_frequency_hz": 100, "dt_s": 1e-9}}, "dt_s"),
+    ({"solver": {"ttb2d_compat": "no"}}, "ttb2d_compat"),
+    ({"solver": {"interaction": "no"}}, "interaction"),
+    ({"geometry": {"reduced_track": "no"}}, "reduced_track"),
+    ({"train": {"preset": "Manchester_x1", "speed_km_h": True}}, "speed_km_h"),
+    ({"train": {"preset": "Manchester_x1", "speed_km_h": "fast"}}, "speed_km_h"),
+    ({"output": {"sleepers_from_bridge": [1.7]}}, "sleepers_from_bridge"),
+    ({"output": {"sleepers_from_bridge": [500]}}, "sleepers_from_bridge"),
+    ({"output": {"sections_m": 5.0}}, "sections_m"),
+    ({"irregularity": {"psd": "FRA5", "seed": 7.9}}, "seed"),
+    ({"sensors": {"layouts": [5]}}, "layouts"),
+    ({"geometry": {"approach_length_m": 3, "after_length_m": 5000}}, "after_length_m"),
+    ({"sensors": {"sensor": [{"id": "r", "kind": "rail_accelerometer", "x_m": -500.0}]}}, "x_m"),
+    ({"sensors": {"sensor": [{"id": "s", "kind": "sleeper_accelerometer", "sleeper_from_bridge": 500}]}},
+     "sleeper_from_bridge"),
+    ({"track": {"defects": [{"type": "wheel_flat", "vehicle": 5, "length_m": 0.05}]}}, "vehicle"),
+    (accel(rate_hz=10, highpass_hz=50), "highpass_hz"),
+    (accel(rate_hz=1e9), "rate_hz"),
+    (accel(bandwidth_hz=20, highpass_hz=30), "highpass_hz"),
+]
+
+
+@pytest.mark.parametrize("changes, key", BAD_SCENARIOS, ids=[str(i) for i in range(len(BAD_SCENARIOS))])
+def test_a_bad_scenario_value_is_a_clear_error_before_any_work(changes, key, monkeypatch):
+    from ttbsense import simulation
+    from ttbsense.scenario import Scenario
+
+    monkeypatch.setattr(simulation, "build", lambda *a, **k: pytest.fail("the model was built"))
+    with pytest.raises(ScenarioError) as err:
+        simulation.simulate(Scenario.from_dict({**SMALL, **changes}))
+    assert key in str(err.value) and "allowed" in str(err.value), str(err.value)
+
+
+def test_a_bad_position_in_a_recipe_fails_before_any_solve(tmp_path):
+    from ttbsense.campaign import recipe_from_dict
+
+    r = recipe_from_dict({"base": {**SMALL, "track": {"defects": [{"type": "wheel_flat", "vehicle": 5,
+                                                                     "length_m": 0.05}]}}, "crossings": 6})
+    with pytest.raises(ScenarioError, match=r"crossing 0: track.defects\[0\].vehicle: got 5"):
+        generate(r, tmp_path, progress=False)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_100000_sensors_cost_linear_time():
+    import time
+
+    from ttbsense.scenario import Scenario
+
+    sensors = [{"id": f"s{i}", "kind": "bridge_accelerometer", "x_m": 5.0} for i in range(100_000)]
+    start = time.perf_counter()
+    with pytest.raises(ScenarioError, match=r"duplicate ids \['s7'\]"):
+        Scenario.from_dict({**SMALL, "sensors": {"sensor": sensors + [sensors[7]]}})
+    assert time.perf_counter() - start < 60                # quadratic: hours
+
+
+def test_a_huge_profile_file_is_refused_by_its_size(tmp_path, monkeypatch):
+    import ttbsense.irregularity as irregularity
+    from ttbsense.scenario import Scenario
+    from ttbsense.simulation import simulate
+
+    f = tmp_path / "p.csv"
+    with f.open("w") as out:
+        out.write("x_m,r_m\n")
+        out.write("0.0,0.0\n" * 200_000)
+    monkeypatch.setattr(irregularity, "MAX_PROFILE_BYTES", 2**20)   # 1 MiB here; 128 MiB shipped
+    with pytest.raises(ScenarioError, match=r"profile file .*: got '2 MiB'; allowed: at most 1 MiB"):
+        simulate(Scenario.from_dict({**SMALL, "irregularity": {"file": str(f)}}))
+
+
+def test_a_recipe_of_1e8_crossings_is_refused_before_planning(monkeypatch):
+    from ttbsense.campaign import recipe_from_dict
+
+    monkeypatch.setattr(campaign, "plan", lambda r: pytest.fail("planned"))
+    with pytest.raises(ScenarioError, match=r"recipe.crossings: got 100000000; allowed: an integer 1 … 200000"):
+        recipe_from_dict({"base": SMALL, "crossings": 100_000_000})

@@ -187,8 +187,9 @@ def recipe_from_dict(data: dict, base_dir: Path | None = None) -> Recipe:
             f"Write passes_per_state = {data['trains_per_state']!r}; a recipe now says sites, "
             "states_per_site and passes_per_state (crossings = N alone keeps meaning N passes, "
             "each state its own site).")
-    base = data.get("base", {})
-    require(isinstance(base, (str, dict)), "recipe.base", base, "a scenario table or a scenario file name")
+    base = data.get("base")
+    require(isinstance(base, (str, dict)), "recipe.base", base, "a scenario table or a scenario file name "
+            "(required)")
     if isinstance(base, str):
         base_path = (base_dir / base) if base_dir else Path(base)
         if not base_path.is_file():

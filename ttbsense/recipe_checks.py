@@ -12,11 +12,13 @@ import difflib
 import math
 from numbers import Real
 
-from .errors import file_name, require, unknown_name
+from .errors import ScenarioError, file_name, require, unknown_name
+from .scenario import check_types
 
 #: Solves one recipe may plan: the plan holds every solve's scenario in memory (a few kB each).
 MAX_SOLVES = 200_000
 DISTRIBUTIONS = ("uniform", "normal", "loguniform", "integers", "choice", "grid")
+STIFFNESS_LOSS_FIELDS = {"location_m", "extent_m", "severity"}
 MIN_NORMAL_MASS = 1e-4     # a truncated normal with less probability in [min, max] is refused
 SPLIT_OPTIONS = ("group", "min_states_per_class")   # [splits] keys that are not splits
 
@@ -108,6 +110,16 @@ def _entries(field: str, value, sampling: str) -> None:
         for k, v in e.items():
             if k not in ("probability", "type"):
                 check_distribution(f"{field}[{j}].{k}", v, sampling)
+                require(not isinstance(v, dict) or any(d in v for d in DISTRIBUTIONS), f"{field}[{j}].{k}", v,
+                        f"a value or a distribution table ({', '.join(DISTRIBUTIONS)})")
+        if e.get("type", "stiffness_loss") == "stiffness_loss" and field.endswith("damage"):
+            for k in ("location_m", "severity"):
+                require(k in e, f"{field}[{j}].{k}", None, "a number or a distribution (required)")
+            for k in STIFFNESS_LOSS_FIELDS & set(e):           # the recipe turns these into the zone
+                v = e[k]
+                values = v.get("choice", v.get("grid", [])) if isinstance(v, dict) else [v]
+                require(all(is_number(x) for x in values), f"{field}[{j}].{k}", v,
+                        "a number or a distribution of numbers")
 
 
 def check_splits(splits, parameters: dict, base: dict) -> None:
@@ -144,7 +156,12 @@ def _has(data: dict, dotted: str) -> bool:
 
 
 def check_recipe(data: dict, base: dict) -> None:
-    """Check a recipe's values (its keys are already known); ``base``: the resolved base scenario."""
+    """Check a recipe's values (its keys are already known); ``base``: the resolved base scenario
+    (its value types are checked too: the recipe sets parameters into its tables)."""
+    try:
+        check_types(base)
+    except ScenarioError as err:
+        raise ScenarioError(f"recipe.base: {err}") from None
     if "name" in data:
         file_name("recipe.name", data["name"])
     require(isinstance(data.get("description", ""), str), "recipe.description", data.get("description"), "a string")

@@ -26,6 +26,7 @@ from .geometry import snapped_bridge_length_m
 from .sensors.layouts import layout
 from .sensors.presets import sensor_from_dict
 from .settings import SCHEMES, MeshSettings, SolverSettings
+from .scenario_types import check_scenario_types
 from .tomlfile import read_toml
 
 TRACKLESS = "none"  # track preset for wheels running directly on the bridge beam
@@ -241,7 +242,29 @@ def _supports(value, length_m: float) -> tuple[Support, ...]:
     return tuple(out)
 
 
+def check_types(data: dict) -> None:
+    """Every value's type before parsing (`scenario_types`): from the dataclass fields of the
+    tables and the list entries, and the types of the hand-parsed keys."""
+    from .damage.bridge import DAMAGE_TYPES
+    from .damage.rail_wheel import DEFECTS
+    from .damage.track import HangingSleepers
+    from .sensors.spec import SensorSpec
+
+    train = data.get("train")
+    sprung = isinstance(train, dict) and "sprung_mass" in train
+    tables = {"train.sprung_mass": SprungMassSpec, "train.overrides": SprungMassSpec if sprung else VehicleSpec,
+              "track.overrides": TrackSpec, "bridge.overrides": BridgeSpec, "irregularity": Irregularity,
+              "geometry": MeshSettings, "solver": SolverSettings, "environment": Environment}
+    lists = {"bridge.damage": lambda e: DAMAGE_TYPES.get(e.get("type")),
+             "track.defects": lambda e: DEFECTS.get(e.get("type")),
+             "track.hanging_sleepers": HangingSleepers, "sensors.sensor": SensorSpec}
+    if isinstance(data.get("bridge"), dict) and isinstance(data["bridge"].get("supports"), list):
+        lists["bridge.supports"] = Support                      # else a preset name
+    check_scenario_types(data, tables, lists)
+
+
 def _from_dict(data: dict[str, Any], base_dir: Path | None) -> Scenario:
+    check_types(data)
     check_keys("scenario", data, TABLE_KEYS["scenario"])
     train = _table(data, "train", TABLE_KEYS["train"])
     given = [k for k in ("preset", "vehicles", "sprung_mass") if k in train]
