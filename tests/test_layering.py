@@ -21,7 +21,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "ttbsense"
 #: matching prefix of a module's dotted name gives its layer.
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("base", ("ttbsense", "ttbsense.errors", "ttbsense.atomic", "ttbsense.kernel_cache",
-              "ttbsense.tomlfile")),
+              "ttbsense.tomlfile", "ttbsense.scenario_types")),
     ("catalog", ("ttbsense.catalog",)),
     ("scenario parts", ("ttbsense.environment", "ttbsense.settings", "ttbsense.geometry",
                         "ttbsense.damage", "ttbsense.sensors", "ttbsense.sensors.spec",
