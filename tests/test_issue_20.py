@@ -194,3 +194,30 @@ def test_datasets_with_and_without_hanging_sleepers_concatenate(tmp_path):
     assert rows[1]["damage_severity"] == 0.1 and rows[1]["damage_extent_m"] == 1.5
     assert rows[1]["damage_location_m"] == 5.75 and rows[1]["hanging_sleeper_positions_m"] == [-1.8]
     assert rows[0]["speed_km_h"] == 120.0
+
+
+def test_the_card_is_complete_and_describes_what_was_drawn(tmp_path):
+    """Licence, pretty name, tags, one named split per config, and a description written from
+    the crossings' own labels (not the recipe's prose)."""
+    import json
+
+    import pyarrow.parquet as pq
+
+    from ttbsense.writers.parquet import CARD_KEY, Crossing, write_dataset
+
+    root = write_dataset(tmp_path / "two", [Crossing(0, "train", _short(False)),
+                                            Crossing(1, "test", _short(True))],
+                         description="prose that may be out of date")
+    readme = (root / "README.md").read_text()
+    front = readme.split("---")[1]
+    assert "license: cc-by-4.0" in front and 'pretty_name: "ttbsense dataset:' in front
+    assert "  - structural-health-monitoring" in front
+    assert "- split: crossings\n        path: crossings.parquet" in front
+    assert "- split: sensors\n        path: sensors.parquet" in front
+    assert "- split: train\n        path: data/train-*.parquet" in front and "split: test" in front
+    card = json.loads(pq.read_schema(root / "crossings.parquet").metadata[CARD_KEY.encode()])
+    drawn = card["drawn"]
+    assert drawn.startswith("2 simulated crossings of Xia2003_50m (12 m) by Manchester_x1 at 120 km/h")
+    assert "1 healthy, 1 with stiffness loss (severity 0.1; at 5.75 m)" in drawn
+    assert "Hanging sleepers in 1 crossing (1 sleepers, gaps 1 mm)" in drawn
+    assert drawn in readme and "Recipe note: prose that may be out of date" in readme
