@@ -162,10 +162,6 @@ class Recipe:
     states_per_site: int = 1
     sites: int | None = None            # None: every state its own site (``crossings`` given)
 
-    @property
-    def trains_per_state(self) -> int:
-        return self.passes_per_state
-
 
 def load_recipe(path: str | Path) -> Recipe:
     path = Path(path)
