@@ -4,6 +4,8 @@ and statically equals direct contact."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
@@ -171,3 +173,43 @@ def test_the_kernel_cache_watches_every_module_with_kernels():
 
     assert compiled_modules() == ["linalg/banded.py", "linalg/compliance.py", "postprocess.py",
                                   "solver/hertz.py", "solver/kernels.py"]
+
+
+def test_is_warm_needs_the_current_stamp_and_every_modules_cache_index(tmp_path):
+    from ttbsense.kernel_cache import is_warm, refresh
+
+    (tmp_path / "solver" / "__pycache__").mkdir(parents=True)
+    (tmp_path / "__pycache__").mkdir()
+    (tmp_path / "solver/kernels.py").write_text("@numba.njit\ndef f():\n    pass\n")
+    (tmp_path / "model.py").write_text("@numba.njit\ndef g():\n    pass\n")
+    assert not is_warm(tmp_path)                                        # never stamped
+    refresh(tmp_path)
+    assert not is_warm(tmp_path)                                        # nothing compiled
+    (tmp_path / "solver/__pycache__/kernels.f-1.py311.nbi").write_bytes(b"")
+    assert not is_warm(tmp_path)                                        # one module compiled
+    (tmp_path / "__pycache__/model.g-1.py311.nbi").write_bytes(b"")
+    assert is_warm(tmp_path)
+    (tmp_path / "model.py").write_text("@numba.njit\ndef g():\n    return 1\n")
+    assert not is_warm(tmp_path)                                        # a source changed
+
+
+def test_a_first_compile_is_announced_once_and_estimated(monkeypatch, caplog):
+    import ttbsense.kernel_cache as kc
+    from ttbsense.campaign import load_recipe, plan, validate
+
+    monkeypatch.setattr(kc, "_checked", False)
+    monkeypatch.setattr(kc, "refresh", lambda *a, **k: False)
+    monkeypatch.setattr(kc, "is_warm", lambda *a, **k: False)
+    with caplog.at_level("WARNING", logger="ttbsense.kernel_cache"):
+        kc.ensure_fresh()
+        kc.ensure_fresh()
+    notes = [r.getMessage() for r in caplog.records if "compiling solver kernels" in r.getMessage()]
+    assert notes == [f"compiling solver kernels (first run only, ~{kc.COMPILE_SECONDS:.0f} s)"]
+    import ttbsense.campaign as campaign
+
+    recipe = load_recipe(Path(__file__).parents[1] / "datasets" / "smoke.toml")
+    monkeypatch.setattr(campaign, "is_warm", lambda: False)
+    assert validate(recipe, plan(recipe))["compile_s"] == kc.COMPILE_SECONDS
+    monkeypatch.setattr(campaign, "is_warm", lambda: True)
+    assert validate(recipe, plan(recipe))["compile_s"] == 0.0
+

@@ -46,6 +46,7 @@ import pyarrow.parquet as pq
 from .recipe_checks import SPLIT_OPTIONS, check_recipe
 from .tomlfile import read_toml
 from .ownership import claim, fingerprint, locked, write_marker
+from .kernel_cache import COMPILE_SECONDS, is_warm
 from .storage import Store
 from .errors import ScenarioError, check_keys, require, unknown_name
 from .scenario import Scenario
@@ -484,7 +485,8 @@ SECONDS_PER_STATE = 0.09
 
 
 def validate(recipe: Recipe, tasks: list[Task]) -> dict:
-    """Build every scenario before any work; samples per sensor, time and size estimates."""
+    """Build every scenario before any work; samples per sensor, time and size estimates
+    (``compile_s``: the kernels' first compile, 0 when cached; each worker compiles at once)."""
     from .simulation import estimated_dofs, preflight
     from .solver.newmark import time_grid
 
@@ -506,7 +508,8 @@ def validate(recipe: Recipe, tasks: list[Task]) -> dict:
             samples += k * len(t.crossing_ids)
     n = sum(len(t.crossing_ids) for t in tasks)
     return {"solves": len(tasks), "crossings": n, "estimated_cpu_s": cpu_s,
-            "estimated_bytes": 8 * samples, "n_samples": n_samples}
+            "estimated_bytes": 8 * samples, "n_samples": n_samples,
+            "compile_s": 0.0 if is_warm() else COMPILE_SECONDS}
 
 
 @dataclass(frozen=True, eq=False)

@@ -68,6 +68,8 @@ def _generate(args) -> int:
     recipe = load_recipe(args.recipe)
     info = validate(recipe, plan(recipe))
     start_up = "" if args.workers <= 1 or args.scheduler else " plus ~3 s to start the workers"
+    if info["compile_s"]:
+        start_up += f" plus ~{info['compile_s']:.0f} s to compile the solver kernels (first run only)"
     print(f"{recipe.name}: {info['crossings']} crossings from {info['solves']} solves; about "
           f"{info['estimated_cpu_s'] / max(args.workers, 1):.0f} s on {args.workers} worker(s){start_up} "
           f"and {info['estimated_bytes'] / 2**20:.0f} MiB of signals")

@@ -22,6 +22,9 @@ log = logging.getLogger(__name__)
 PACKAGE = Path(__file__).parent
 KERNEL = re.compile(r"^@numba\.njit", re.MULTILINE)
 STAMP = "__pycache__/ttbsense-kernels.sha256"
+#: Wall time of compiling the kernels a bonded crossing uses, on the 2-core development machine
+#: (`tests/benchmarks/bench_solver.py --cold`); the Hertzian kernels add a few seconds on first use.
+COMPILE_SECONDS = 30.0
 _checked = False
 
 
@@ -55,11 +58,17 @@ def refresh(root: Path = PACKAGE, modules=None) -> bool:
 
 
 def ensure_fresh() -> None:
-    """`refresh` once per process, before the first kernel call."""
+    """`refresh` once per process, before the first kernel call; announces a first compile."""
     global _checked
     if not _checked:
         _checked = True
         refresh()
+        if not is_warm():
+            log.warning(compile_notice())
+
+
+def compile_notice() -> str:
+    return f"compiling solver kernels (first run only, ~{COMPILE_SECONDS:.0f} s)"
 
 
 def is_warm(root: Path = PACKAGE) -> bool:

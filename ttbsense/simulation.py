@@ -20,7 +20,6 @@ from .postprocess import moment_and_shear, quasi_static_bridge, static_influence
 from .result import (BridgeResponse, Result, SectionResponse, SleeperResponse, TrackFields,
                      VehicleResponse)
 from .scenario import Scenario
-from .sensors.chain import observe
 from .sensors.quantities import track_dofs
 from .solver import simulate as integrate_crossing
 from .solver.crossing import RawResponse, Train
@@ -221,6 +220,8 @@ def _simulate(scenario: Scenario, observe_sensors: bool, infra: Infrastructure |
     result = _package(model, raw, start, sensor_dofs, cache.get("static_influence"), quasi_static,
                       groups)
     if scenario.sensors and observe_sensors:
+        from .sensors.chain import observe          # scipy.signal: only where sensors are sampled
+
         result = dataclasses.replace(result, observations=observe(result, scenario.sensors,
                                                                   scenario.sensor_seed))
     result.timings_s.update(build=built - start, postprocess=time.perf_counter() - solved)
