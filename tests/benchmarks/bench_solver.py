@@ -1,11 +1,17 @@
-"""Solver benchmark: prints build, solve and post-processing times, steps/s and DOFs.
+"""Solver benchmark: prints build, solve and post-processing times, steps/s and DOFs, and the
+whole-process time of the example run beside its in-process time.
 
-    python tests/benchmarks/bench_solver.py [--repeat 3] [--baseline-steps 150]
+    python tests/benchmarks/bench_solver.py [--repeat 5] [--baseline-steps 150] [--cold]
 
 Cases: the TTB-2D illustrative example and the 8-car ICE3 at 300 km/h. The baseline is the
 TTB-2D way (`ttbsense.solver.reference`: the whole coupled system assembled and LU-factorised at
 every step), timed over the first steps of the TTB-2D example and scaled to the full run.
 TTB-2D itself takes 20–35 s for the example in Octave on this kind of machine (B00 24.9 s).
+
+Fresh process: `ttbsense run scenarios/ttb2d_example.toml --no-rrd --no-parquet` started anew
+(interpreter, imports, cached-kernel loading, the crossing, its summary), best of ``--repeat``,
+kernels cached. ``--cold`` also times the first run of a copy of the package without cached
+kernels (their compile: `kernel_cache.COMPILE_SECONDS`).
 """
 
 from __future__ import annotations
@@ -13,6 +19,10 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import shutil
+import subprocess
+import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -20,7 +30,10 @@ from ttbsense.scenario import load_scenario
 from ttbsense.simulation import build, simulate
 from ttbsense.solver.reference import simulate_reference
 
-SCENARIOS = Path(__file__).parents[2] / "scenarios"
+ROOT = Path(__file__).parents[2]
+SCENARIOS = ROOT / "scenarios"
+#: What the ``ttbsense`` console script runs.
+ENTRY = "import sys; from ttbsense.cli import main; sys.exit(main(sys.argv[1:]))"
 CASES = {"TTB-2D example": "ttb2d_example.toml", "ICE3 8 cars, 300 km/h": "ice3_300kmh.toml",
          "healthy track (FRA 5)": "damage_healthy_reference.toml",
          "3 hanging sleepers, 2 mm (FRA 5)": "hanging_sleepers_before_bridge.toml",
@@ -66,10 +79,41 @@ def bench_baseline(case: dict, steps: int) -> None:
           f"over TTB-2D in Octave (24.9 s): {24.9 / case['wall']:.0f}x")
 
 
+def fresh_process_s(repeat: int, package_root: Path = ROOT) -> list[float]:
+    """Wall times [s] of whole ``ttbsense run`` processes of the TTB-2D example."""
+    env = {**os.environ, "PYTHONPATH": str(package_root)}
+    cmd = [sys.executable, "-c", ENTRY, "run", str(SCENARIOS / "ttb2d_example.toml"), "--no-rrd",
+           "--no-parquet"]
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        subprocess.run(cmd, env=env, check=True, capture_output=True, cwd=package_root)
+        times.append(time.perf_counter() - t0)
+    return times
+
+
+def bench_fresh_process(repeat: int, in_process_s: float, cold: bool) -> None:
+    times = fresh_process_s(repeat)
+    print(f"\nFresh process `ttbsense run scenarios/ttb2d_example.toml --no-rrd --no-parquet`: "
+          f"{min(times):.3f} s (best of {repeat}, kernels cached; all: "
+          f"{', '.join(f'{t:.2f}' for t in times)}); in-process simulate {in_process_s:.3f} s")
+    print(f"  whole process over TTB-2D in Octave (24.9 s): {24.9 / min(times):.0f}x; "
+          f"in-process: {24.9 / in_process_s:.0f}x")
+    if cold:
+        with tempfile.TemporaryDirectory() as tmp:
+            shutil.copytree(ROOT / "ttbsense", Path(tmp) / "ttbsense",
+                            ignore=shutil.ignore_patterns("__pycache__"))
+            first = fresh_process_s(1, Path(tmp))[0]
+            warm = min(fresh_process_s(2, Path(tmp)))
+        print(f"  first run without cached kernels: {first:.1f} s, then {warm:.2f} s: "
+              f"compile ≈ {first - warm:.1f} s")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--baseline-steps", type=int, default=150)
+    parser.add_argument("--cold", action="store_true", help="also time a first compile")
     args = parser.parse_args()
     print(f"ttbsense solver benchmark on {platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} cores, Python {platform.python_version()}")
@@ -80,6 +124,7 @@ def main() -> None:
     print(f"\nHanging sleepers: {ratio:.2f}x the healthy crossing (the issue allows 2x)")
     ratio = results["TTB-2D example, Hertzian contact"]["wall"] / results["TTB-2D example"]["wall"]
     print(f"Hertzian contact: {ratio:.2f}x the bonded TTB-2D example (the issue allows 3x)")
+    bench_fresh_process(args.repeat, results["TTB-2D example"]["wall"], args.cold)
     bench_baseline(results["TTB-2D example"], args.baseline_steps)
 
 
