@@ -7,7 +7,8 @@ import numbers
 from dataclasses import dataclass
 
 from ttbsense.catalog.fields import POSITIVE, RATIO, check_fields, replace_fields
-from ttbsense.errors import ScenarioError, require, unknown_name
+from ttbsense.catalog.registry import Registry
+from ttbsense.errors import ScenarioError, require
 
 #: Support stiffness: math.inf = rigid, 0 = free, > 0 = spring.
 RIGID = math.inf
@@ -104,22 +105,16 @@ def continuous(length_m: float, n_spans: int) -> tuple[Support, ...]:
 
 
 #: Bridge presets.
-BRIDGES: dict[str, BridgeSpec] = {
+BRIDGES = Registry("bridge.preset", {
     "Xia2003_50m": BridgeSpec(
         "Xia2003_50m", 50.0, 35e9, 51.3, 69000.0, 0.01, simply_supported(50.0),
         source="Xia, Zhang & De Roeck (2003); TTB-2D default bridge (A03)",
         section_depth_m=3.0),   # not in the source: a typical L/17 box girder, for strain sensors
-}
+}, passes=(BridgeSpec,),
+    what="a bridge preset name or BridgeSpec")
 
 
-def get_bridge(name: str) -> BridgeSpec:
-    """Bridge preset by name (a BridgeSpec is returned unchanged)."""
-    if isinstance(name, BridgeSpec):
-        return name
-    try:
-        return BRIDGES[name]
-    except (KeyError, TypeError):
-        raise unknown_name("bridge.preset", str(name), BRIDGES) from None
+get_bridge = BRIDGES.lookup
 
 
 __all__ = ["RIGID", "Support", "BridgeSpec", "simply_supported", "fixed_fixed", "continuous",

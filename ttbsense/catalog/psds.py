@@ -14,7 +14,8 @@ from functools import partial
 import numpy as np
 
 from ttbsense.catalog.fields import POSITIVE, check_fields
-from ttbsense.errors import require, unknown_name
+from ttbsense.catalog.registry import Registry
+from ttbsense.errors import require
 
 
 @dataclass(frozen=True, eq=False)
@@ -96,7 +97,7 @@ _FRAV2_AV = (1.2107, 1.0181, 0.6816, 0.5376, 0.2095, 0.0339)  # cm² rad/m, clas
 _TTB = "; as coded in TTB-2D A04"
 
 #: PSD presets by name.
-PSDS: dict[str, IrregularityPSD] = {p.name: p for p in (
+PSDS = Registry("irregularity.psd", {p.name: p for p in (
     *(IrregularityPSD(
         f"FRA{c}", partial(_fra, A=A), 1.524, 304.8, "FRA class %d, Fryba (1996)%s" % (c, _TTB),
         f"S(n) = A Om2^2 (n^2 + Om1^2) / (n^4 (n^2 + Om2^2)), A = {A:g} m^3, Om1 = 0.0233, Om2 = 0.131")
@@ -113,17 +114,11 @@ PSDS: dict[str, IrregularityPSD] = {p.name: p for p in (
         f"SNCF_{q}", partial(_sncf, A=f * 308e-6), 2.0, 40.0, f"SNCF {q} track, Berawi" + _TTB,
         f"S(n) = A / (1 + n/n0)^3, A = {f} * 308e-6, n0 = 0.0489")
       for q, f in (("good", 0.509), ("poor", 1.790))),
-)}
+)}, passes=(IrregularityPSD,),
+    what="a spectrum name or IrregularityPSD")
 
 
-def get_psd(name: str | IrregularityPSD) -> IrregularityPSD:
-    """PSD preset by name (an IrregularityPSD is returned unchanged)."""
-    if isinstance(name, IrregularityPSD):
-        return name
-    try:
-        return PSDS[name]
-    except (KeyError, TypeError):
-        raise unknown_name("irregularity.psd", str(name), PSDS) from None
+get_psd = PSDS.lookup
 
 
 __all__ = ["IrregularityPSD", "PSDS", "get_psd"]

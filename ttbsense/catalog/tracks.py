@@ -7,7 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ttbsense.catalog.fields import NON_NEGATIVE, POSITIVE, RATIO, check_fields, replace_fields
-from ttbsense.errors import require, unknown_name
+from ttbsense.catalog.registry import Registry
+from ttbsense.errors import require
 
 
 @dataclass(frozen=True)
@@ -103,24 +104,18 @@ _ZHAI_TWO_RAIL = _ZHAI.with_(
 
 #: Track presets; "Zhai2004" (TTB-2D-compatible, ballast on the bridge) is the default;
 #: "Zhai2004_two_rail" is the two-rail-consistent one.
-TRACKS: dict[str, TrackSpec] = {
+TRACKS = Registry("track.preset", {
     "Zhai2004": _ZHAI,
     "Zhai2004_two_rail": _ZHAI_TWO_RAIL,
     "Zhai2004_no_ballast_on_bridge": _ZHAI.with_(
         ballast_on_bridge=False, bridge_ballast_mass_kg=0.0, bridge_ballast_stiffness_N_m=0.0,
         bridge_ballast_damping_Ns_m=0.0, bridge_pad_stiffness_N_m=1.2e8, bridge_pad_damping_Ns_m=6.0e5,
         source=_ZHAI.source + " (pad under sleeper on the bridge, no ballast)"),
-}
+}, passes=(TrackSpec,),
+    what="a track preset name or TrackSpec")
 
 
-def get_track(name: str) -> TrackSpec:
-    """Track preset by name."""
-    if isinstance(name, TrackSpec):
-        return name
-    try:
-        return TRACKS[name]
-    except (KeyError, TypeError):
-        raise unknown_name("track.preset", str(name), TRACKS) from None
+get_track = TRACKS.lookup
 
 
 __all__ = ["TrackSpec", "TRACKS", "get_track"]

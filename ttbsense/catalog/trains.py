@@ -7,13 +7,14 @@ from collections.abc import Iterable
 import numpy as np
 
 from ttbsense.catalog.vehicles import VehicleSpec, get_vehicle
-from ttbsense.errors import require, unknown_name
+from ttbsense.catalog.registry import Registry
+from ttbsense.errors import require
 
 _ICE = ("AVE_S103_C1", "AVE_S103_C2367", "AVE_S103_C2367", "AVE_S103_C45", "AVE_S103_C45",
         "AVE_S103_C2367", "AVE_S103_C2367", "AVE_S103_C8")
 
 #: Preset convoys, leading vehicle first.
-TRAINS: dict[str, tuple[str, ...]] = {
+TRAINS = Registry("train.preset", {
     "Manchester_x1": ("Manchester_Benchmark",),
     "ICE3_8car": _ICE,
     "Eurostar_11": ("Eurostar_Locomotive", "Eurostar_EC1", *("Eurostar_EC2_EC8",) * 7,
@@ -22,7 +23,9 @@ TRAINS: dict[str, tuple[str, ...]] = {
     "Pioneer_M": ("Pioneer_M",),
     "Pioneer_R": ("Pioneer_R",),
     "Shinkansen_S300": ("Shinkansen_S300",),
-}
+},
+    resolve=lambda names: tuple(get_vehicle(v) for v in names),
+    what="a preset train name")
 
 #: Where each preset convoy comes from (the vehicles' own sources are in VEHICLES).
 TRAIN_SOURCES: dict[str, str] = {
@@ -39,13 +42,7 @@ TRAIN_SOURCES: dict[str, str] = {
 }
 
 
-def get_train(name: str) -> tuple[VehicleSpec, ...]:
-    """Vehicle specs of a preset convoy, leading vehicle first."""
-    require(isinstance(name, str), "train.preset", name, "a preset train name")
-    try:
-        return tuple(get_vehicle(v) for v in TRAINS[name])
-    except KeyError:
-        raise unknown_name("train.preset", name, TRAINS) from None
+get_train = TRAINS.lookup
 
 
 def axle_layout(vehicles: Iterable[VehicleSpec | str]) -> tuple[np.ndarray, list[np.ndarray]]:

@@ -11,7 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ttbsense.catalog.fields import NON_NEGATIVE, POSITIVE, check_fields, replace_fields
-from ttbsense.errors import require, unknown_name
+from ttbsense.catalog.registry import Registry
+from ttbsense.errors import require
 
 @dataclass(frozen=True)
 class VehicleSpec:
@@ -143,7 +144,7 @@ _CHN = "Zhai, Wang & Cai (2009); " + _TTB
 _EUR = "Domenech (2014), Eurostar; " + _TTB
 
 #: The 14 TTB-2D vehicles (§3.7). Columns: m, I_c, L, (Le_F, Le_R), m_B, I_B, L_B, m_w, k_p, c_p, k_s, c_s.
-VEHICLES: dict[str, VehicleSpec] = {v.name: v for v in (
+VEHICLES = Registry("train.vehicles", {v.name: v for v in (
     _spec("Manchester_Benchmark", 32000, 1.97e6, 19, (3.0, 3.0), 2615, 1476, 2.56, 1813,
           2.4e6, 8.0e3, 8.6e5, 4.0e4,
           source="Iwnicki (1998), Manchester benchmark; " + _TTB.format("Manchester_BenchMark")),
@@ -180,18 +181,11 @@ VEHICLES: dict[str, VehicleSpec] = {v.name: v for v in (
     _spec("Shinkansen_S300", 41750, 2.08e6, 17.5, (3.75, 3.75), 3040, 3930, 2.5, 1780,
           1.18e6, 3.92e4, 5.3e5, 9.02e4,
           source="Wu & Yang (2003), Shinkansen 300; " + _TTB.format("ShinkansenS300")),
-)}
+)}, passes=(VehicleSpec, SprungMassSpec),
+    what="a vehicle name or VehicleSpec")
 
 
-def get_vehicle(name_or_spec: str | VehicleSpec) -> VehicleSpec:
-    """Vehicle by registry name; a VehicleSpec (or SprungMassSpec) is returned unchanged."""
-    if isinstance(name_or_spec, (VehicleSpec, SprungMassSpec)):
-        return name_or_spec
-    require(isinstance(name_or_spec, str), "train.vehicles", name_or_spec, "a vehicle name or VehicleSpec")
-    try:
-        return VEHICLES[name_or_spec]
-    except KeyError:
-        raise unknown_name("train.vehicles", name_or_spec, VEHICLES) from None
+get_vehicle = VEHICLES.lookup
 
 
 __all__ = ["VehicleSpec", "SprungMassSpec", "VEHICLES", "get_vehicle"]
