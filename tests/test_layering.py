@@ -187,3 +187,21 @@ def test_loading_a_scenario_stays_light():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          cwd=PACKAGE.parent)
     assert out.stdout.strip() == "[]", out.stdout
+
+
+MAX_PARAMETERS = 12
+
+
+def test_no_solver_function_takes_more_than_12_parameters():
+    """Kernels take a few named structures (`solver.kernels.Operators`, `WheelPath`, …), not
+    dozens of positional arrays."""
+    long = []
+    for folder in ("solver", "linalg"):
+        for path in sorted((PACKAGE / folder).glob("*.py")):
+            for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+                if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                    a = node.args
+                    n = len(a.posonlyargs) + len(a.args) + len(a.kwonlyargs) + bool(a.vararg) + bool(a.kwarg)
+                    if n > MAX_PARAMETERS:
+                        long.append(f"{folder}/{path.name}:{node.lineno} {node.name} ({n})")
+    assert not long, "\n".join(long)

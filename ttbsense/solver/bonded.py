@@ -13,8 +13,9 @@ from ..linalg.compliance import ColumnWindows
 from ..model import Infrastructure
 from ..settings import SolverSettings
 from ..vehicle import GRAVITY_M_S2
-from .crossing import RawResponse, Train, cached_operators, crossing_arrays, raw_response, use_correction
-from .kernels import integrate
+from .crossing import (RawResponse, Train, cached_operators, crossing_arrays, kernel_operators,
+                       kernel_supports, raw_response, use_correction)
+from .kernels import Coupling, Recording, WheelPath, compliance, integrate
 from .newmark import newmark_constants, scheme, time_grid
 
 
@@ -41,15 +42,15 @@ def simulate_bonded(infra: Infrastructure, train: Train, profile: Profile, setti
     rec = np.asarray(record_dofs, np.int64)
     out = outputs(nt, len(rec), train.n_dofs, nw, nh)
     u, q = c.u0.copy(), c.q0.copy()
-    integrate(fac.step_rows, fac.step_cols, fac.inv_diag, shared.ops.m_band, shared.ops.c_band, nm,
-              train.speed_m_s, GRAVITY_M_S2,
-              c.dofs_p, c.wheels.N, c.wheels.dN, c.wheels.d2N, c.W, c.E,
-              c.wheels.r_m, c.wheels.r_dot_m_s, c.wheels.r_ddot_m_s2,
-              c.wheel_mass, c.kp, c.cp, c.wheel_map, c.loads, c.veh_mass, c.veh_damp, c.veh_ainv,
-              c.veh_gravity, settings.interaction, c.s_inv, z.rows, z.lo, z.hi, z.index,
-              use_correction(shared.z, nw),
-              shared.h_dofs, shared.h_k, shared.h_c, shared.h_gap, shared.zh, shared.Ghh,
-              c.closed0.copy(), c.H, u, q, fac.inverse_perm[rec], *out)
+    wh = c.wheels
+    path = WheelPath(c.dofs_p, wh.N, wh.dN, wh.d2N, c.W, c.E, wh.r_m, wh.r_dot_m_s, wh.r_ddot_m_s2)
+    coupling = Coupling(
+        wheel_mass=c.wheel_mass, kp=c.kp, cp=c.cp, static_load=c.loads, wheel_map=c.wheel_map,
+        mass=c.veh_mass, damp=c.veh_damp, ainv=c.veh_ainv, gravity_load=c.veh_gravity, H=c.H,
+        s_inv=c.s_inv, speed=float(train.speed_m_s), gravity=GRAVITY_M_S2,
+        coupled=bool(settings.interaction))
+    integrate(kernel_operators(shared, nm), path, coupling, compliance(z, use_correction(shared.z, nw)),
+              kernel_supports(shared), c.closed0.copy(), u, q, Recording(fac.inverse_perm[rec], *out))
     t_end = clock()
     timings = {"factorize": t_factor - t_start, "setup": t_schur - t_factor,
                "integrate": t_end - t_schur}

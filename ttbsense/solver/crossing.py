@@ -24,7 +24,7 @@ from ..vehicle import GRAVITY_M_S2, VehicleModel, rigid_ground_state, static_whe
 from ..linalg.banded import band_solve_multi, factorize, narrow_ordering
 from ..linalg.compliance import ColumnWindows, column_windows
 from ..settings import SolverSettings
-from .kernels import ACTIVE_SET_MAX_ITERATIONS, schur_inverses, symmetric_band
+from .kernels import ACTIVE_SET_MAX_ITERATIONS, Operators, Supports, schur_inverses, symmetric_band
 
 log = logging.getLogger(__name__)
 
@@ -337,6 +337,17 @@ def shared_operators(infra: Infrastructure, nm: np.ndarray, interaction: bool = 
         static = None
     return SharedOperators(nm, ops, ops.compliance() if interaction else None,
                            h_dofs, h_k, h_c, h_gap, zh, Ghh, static)
+
+
+def kernel_operators(shared: SharedOperators, nm: np.ndarray) -> Operators:
+    """The kernels' view of the factorised A₀ (its step sweeps), the M and C bands and nm."""
+    fac = shared.ops.fac
+    return Operators(fac.step_rows, fac.step_cols, fac.inv_diag, shared.ops.m_band, shared.ops.c_band, nm)
+
+
+def kernel_supports(shared: SharedOperators) -> Supports:
+    """The kernels' view of the unilateral (hanging-sleeper) supports."""
+    return Supports(shared.h_dofs, shared.h_k, shared.h_c, shared.h_gap, shared.zh, shared.Ghh)
 
 
 def cached_operators(infra: Infrastructure, settings: SolverSettings, dt: float, nm: np.ndarray,

@@ -15,6 +15,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -25,16 +26,33 @@ from ..linalg.banded import band_solve
 from ..linalg.compliance import element_span, outside
 from ..model import static_stiffness
 from ..vehicle import GRAVITY_M_S2, static_wheel_loads_N
-from .crossing import (RawResponse, cached_operators, check_divergence, touching_at_rest,
-                       unilateral_supports, use_correction, wheel_kinematics, with_supports)
-from .kernels import (ACTIVE_SET_MAX_ITERATIONS, advance, advance_vehicle, dot4, matvec,
-                      predict, record_state, record_supports, resolve, step_arrays,
-                      support_loads, support_update, z_correct)
+from .crossing import (RawResponse, cached_operators, check_divergence, kernel_operators,
+                       kernel_supports, touching_at_rest, unilateral_supports, use_correction,
+                       wheel_kinematics, with_supports)
+from .kernels import (ACTIVE_SET_MAX_ITERATIONS, Recording, WheelPath, advance, advance_vehicle,
+                      compliance, dot4, matvec, predict, record_state, record_supports, resolve,
+                      step_arrays, support_loads, support_update, z_correct)
 from .newmark import newmark_constants, scheme, time_grid
 
 log = logging.getLogger(__name__)
 
 NEWTON_MAX_ITERATIONS = 40
+
+
+class HertzContact(NamedTuple):
+    """The Hertzian kernel's vehicles with their wheels as DOFs (`wheel_vehicle_matrices`):
+    C_H per axle [N/m^1.5], the wheels' DOF indices, M, C, A_v⁻¹ and gravity loads, the wheel
+    block of A_v⁻¹ (nw, nw), G = NᵀA₀⁻¹N (nt, nw, nw) and the local rail compliance (nt, nw)."""
+
+    CH: np.ndarray
+    wheel_index: np.ndarray
+    mass: np.ndarray
+    damp: np.ndarray
+    ainv: np.ndarray
+    gravity_load: np.ndarray
+    Cveh: np.ndarray
+    G_nn: np.ndarray
+    c_local: np.ndarray
 
 
 WHEELS_PER_AXLE = 2      # one 2D "wheel" is an axle: two wheels on the two rails
@@ -142,8 +160,7 @@ def _contact_forces(delta0, Cmat, CH, F):
 
 
 @numba.njit(cache=True)
-def _contactwith_supports(step, y, Bh, dofs, N0, a1, delta0, Cmat, CH, F, h_dofs, h_k, h_c, h_gap,
-                           zh, Ghh, closed, t, beta):
+def _contact_with_supports(step, y, Bh, path, a1, delta0, Cmat, CH, F, sup, closed, unknowns):
     """Contact forces F and hanging-support forces of one step: an active set on the supports
     around the Newton on F.
 
@@ -152,8 +169,12 @@ def _contactwith_supports(step, y, Bh, dofs, N0, a1, delta0, Cmat, CH, F, h_dofs
     (β = c·hᵀB̂ − k·g where closed: the load of a closed support, G_hn = hᵀA₀⁻¹N). Eliminating t
     leaves the same contact problem with δ₀' = δ₀ + G_nh(β − t₀) and C' = C − G_nh·X. Then the
     set follows the contact law p > 0 ∧ k·p + c·ṗ > 0 (p = −(hᵀu + g)) until it no longer
-    changes, as in the bonded kernel (`kernels.support_update`). Returns (Newton iterations summed over passes, passes).
+    changes, as in the bonded kernel (`kernels.support_update`). ``unknowns``: (t, β), filled
+    here. Returns (Newton iterations summed over passes, passes).
     """
+    dofs, N0 = path.dofs, path.N0
+    h_dofs, h_k, h_c, h_gap, zh, Ghh = sup.dofs, sup.k, sup.c, sup.gap, sup.zh, sup.Ghh
+    t, beta = unknowns
     nw = F.shape[0]
     nh = h_dofs.shape[0]
     eh = np.zeros(nh)
@@ -191,14 +212,18 @@ def _contactwith_supports(step, y, Bh, dofs, N0, a1, delta0, Cmat, CH, F, h_dofs
 
 
 @numba.njit(cache=True)
-def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, r, rd, rdd,
-                    CH, wheel_index, veh_mass, veh_damp, veh_ainv, veh_gravity, Cveh, G_nn, c_local,
-                    z_rows, z_lo, z_hi, z_index, use_z, h_dofs, h_k, h_c, h_gap, zh, Ghh, closed, u, q, F,
-                    rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd, out_z, out_zd, out_zdd,
-                    out_force, out_hforce, out_hclosed, out_iterations):
-    """Newmark stepping with Hertzian contact; q holds vehicle and wheel DOFs; ``closed`` is the
-    state of the unilateral (hanging-sleeper) supports. Returns the number of steps whose
-    support active set hit its cap."""
+def integrate_hertz(ops, path, contact, z, sup, closed, u, q, F, rec):
+    """Newmark stepping with Hertzian contact (ops: `kernels.Operators`; path:
+    `kernels.WheelPath`; contact: `HertzContact`; z: `kernels.Compliance`; sup:
+    `kernels.Supports` with their state ``closed``; rec: `kernels.Recording`, its ``passes``
+    the Newton iterations); q holds vehicle and wheel DOFs, F the contact forces. Returns the
+    number of steps whose support active set hit its cap."""
+    rows, cols, inv_diag, m_band, nm = ops.rows, ops.cols, ops.inv_diag, ops.m_band, ops.nm
+    dofs, N0, r = path.dofs, path.N0, path.r
+    CH, wheel_index, veh_ainv = contact.CH, contact.wheel_index, contact.ainv
+    Cveh, G_nn, c_local = contact.Cveh, contact.G_nn, contact.c_local
+    use_z, zh, h_dofs = z.use, sup.zh, sup.dofs
+    out_z, out_zd, out_zdd, out_force, out_iterations = rec.z, rec.zd, rec.zdd, rec.force, rec.passes
     nt, nw, _ = dofs.shape
     n = u.shape[0]
     nh = h_dofs.shape[0]
@@ -213,8 +238,7 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
     capped = 0
     for step in range(nt):
         if step > 0:
-            predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_mass,
-                     veh_damp, veh_gravity, fq, tmp)
+            predict(ops, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, contact, fq, tmp)
             if use_z:
                 y = rhs                 # solved in place: rhs is not needed again this step
             else:
@@ -229,31 +253,27 @@ def integrate_hertz(rows, cols, inv_diag, m_band, c_band, nm, dofs, N0, N1, N2, 
             if nh == 0:
                 out_iterations[step] = _contact_forces(delta0, Cmat, CH, F)
             else:
-                its, passes = _contactwith_supports(step, y, Bh, dofs, N0, nm[1], delta0, Cmat,
-                                                     CH, F, h_dofs, h_k, h_c, h_gap, zh, Ghh,
-                                                     closed, t, beta)
+                its, passes = _contact_with_supports(step, y, Bh, path, nm[1], delta0, Cmat, CH, F,
+                                                     sup, closed, (t, beta))
                 out_iterations[step] = its
                 if passes > ACTIVE_SET_MAX_ITERATIONS:
                     capped += 1
             if use_z:
-                z_correct(step, y, F, t, beta, dofs, N0, z_rows, z_lo, z_hi, z_index, zh, True)
+                z_correct(step, y, F, t, beta, dofs, N0, z, zh, True)
             else:
-                resolve(step, rhs, y, work, rows, cols, inv_diag, F, t, beta, dofs, N0, h_dofs,
-                         True)
+                resolve(step, rhs, y, work, ops, F, t, beta, dofs, N0, h_dofs, True)
             for i in range(nw):
                 fq[wheel_index[i]] += F[i]
             matvec(veh_ainv, fq, tmp)
             advance_vehicle(nm, tmp, q, qd, qdd, Aq, Bq)
-        record_state(step, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q,
-                      out_qd, out_qdd)
+        record_state(step, y, Ah, Bh, a0, a1, q, qd, qdd, rec)
         for i in range(nw):
             w = wheel_index[i]
             out_z[step, i] = q[w]
             out_zd[step, i] = qd[w]
             out_zdd[step, i] = qdd[w]
             out_force[step, i] = -F[i]          # TTB-2D sign: negative = compression
-        record_supports(step, y, Ah, Bh, a0, a1, h_dofs, h_k, h_c, h_gap, closed, out_hforce,
-                         out_hclosed)
+        record_supports(step, y, Ah, Bh, a0, a1, sup, closed, rec)
         advance(nm, y, Ah, Bh)
     return capped
 
@@ -351,14 +371,15 @@ def simulate_hertz(infra, train, profile, settings, record_dofs, cache=None):
     u = u0[fac.perm].copy()
     q = q0.copy()
     F = F0.copy()
-    capped = integrate_hertz(
-        fac.step_rows, fac.step_cols, fac.inv_diag, ops.m_band, ops.c_band, nm, dofs_p, wheels.N,
-        wheels.dN, wheels.d2N, wheels.r_m, wheels.r_dot_m_s, wheels.r_ddot_m_s2, CH, wheel_index,
-        M, C, Av_inv, f, Cveh, G_nn, c_local, z.rows, z.lo, z.hi, z.index, use_correction(z, nw),
-        shared.h_dofs, shared.h_k, shared.h_c, shared.h_gap, shared.zh, shared.Ghh, closed0.copy(),
-        u, q, F, inv[rec], out["u"], out["v"], out["a"], outq["q"], outq["qd"], outq["qdd"],
-        outw["z"], outw["zd"], outw["zdd"], outw["F"],
-        hforce, hclosed, iterations)
+    none = np.zeros((0, 0, 0))
+    path = WheelPath(dofs_p, wheels.N, wheels.dN, wheels.d2N, none, none, wheels.r_m,
+                     wheels.r_dot_m_s, wheels.r_ddot_m_s2)
+    contact = HertzContact(CH, wheel_index, M, C, Av_inv, f, Cveh, G_nn, c_local)
+    recording = Recording(inv[rec], out["u"], out["v"], out["a"], outq["q"], outq["qd"], outq["qdd"],
+                          outw["z"], outw["zd"], outw["zdd"], outw["F"], hforce, hclosed, iterations)
+    capped = integrate_hertz(kernel_operators(shared, nm), path, contact,
+                             compliance(z, use_correction(z, nw)), kernel_supports(shared),
+                             closed0.copy(), u, q, F, recording)
     t_end = clock()
     if capped:
         log.warning("hanging sleepers: the support active set hit its cap of %d passes in %d steps",

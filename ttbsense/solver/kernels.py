@@ -14,22 +14,125 @@ S depends only on the prescribed wheel positions, so its inverse is precomputed 
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba
 import numpy as np
 
 from ..linalg.banded import band_solve
-from ..linalg.compliance import element_span, outside, subtract_columns4
+from ..linalg.compliance import ColumnWindows, element_span, outside, subtract_columns4
+
+
+class Operators(NamedTuple):
+    """The constant infrastructure operators in the banded ordering: A₀'s factor (rows, cols,
+    inv_diag: `banded.BandedCholesky`), the M and C upper bands (`symmetric_band`) and the
+    Newmark constants nm = [a0 … a5] (`newmark.newmark_constants`)."""
+
+    rows: np.ndarray
+    cols: np.ndarray
+    inv_diag: np.ndarray
+    m_band: np.ndarray
+    c_band: np.ndarray
+    nm: np.ndarray
+
+
+class WheelPath(NamedTuple):
+    """Each wheel at each step (nt, nw[, 4]): permuted DOFs of the element under it, its shape
+    functions N, N′, N″, the Schur vectors W and E (bonded contact; unused by Hertz) and the
+    irregularity r, ṙ, r̈ it rolls over [m, m/s, m/s²]."""
+
+    dofs: np.ndarray
+    N0: np.ndarray
+    N1: np.ndarray
+    N2: np.ndarray
+    W: np.ndarray
+    E: np.ndarray
+    r: np.ndarray
+    rd: np.ndarray
+    rdd: np.ndarray
+
+
+class Coupling(NamedTuple):
+    """Bonded wheel–vehicle coupling: per wheel its mass [kg], primary k [N/m] and c [N s/m] and
+    static load [N] (moving forces), the wheel map B (nw, nq), the vehicles' block-diagonal M, C,
+    A_v⁻¹ and gravity loads, H = B·A_v⁻¹·Bᵀ, the inverse Schur matrices (nt, nw, nw), the speed
+    [m/s], g [m/s²] and whether the wheels are coupled (False: moving forces)."""
+
+    wheel_mass: np.ndarray
+    kp: np.ndarray
+    cp: np.ndarray
+    static_load: np.ndarray
+    wheel_map: np.ndarray
+    mass: np.ndarray
+    damp: np.ndarray
+    ainv: np.ndarray
+    gravity_load: np.ndarray
+    H: np.ndarray
+    s_inv: np.ndarray
+    speed: float
+    gravity: float
+    coupled: bool
+
+
+class Compliance(NamedTuple):
+    """Stored A₀⁻¹ columns at the running-beam DOFs over their windows (`ColumnWindows`) and
+    whether a step corrects with them (``use``; else it solves a second time)."""
+
+    rows: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    index: np.ndarray
+    use: bool
+
+
+class Supports(NamedTuple):
+    """Unilateral (hanging-sleeper) supports: permuted DOF pairs (nh, 2) of sleeper and ground,
+    k [N/m], c [N s/m], gap [m], rows zh = A₀⁻¹h (nh, n) and G_hh = hᵀA₀⁻¹h (nh, nh)."""
+
+    dofs: np.ndarray
+    k: np.ndarray
+    c: np.ndarray
+    gap: np.ndarray
+    zh: np.ndarray
+    Ghh: np.ndarray
+
+
+class Recording(NamedTuple):
+    """The recorded infrastructure DOFs (permuted) and the output arrays the kernels fill: u, u̇,
+    ü (nt, n_rec); q, q̇, q̈ (nt, nq); z, ż, z̈, contact force (nt, nw); support force and state
+    (nt, nh); active-set passes (bonded) or Newton iterations (Hertz) per step (nt,)."""
+
+    dofs: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    z: np.ndarray
+    zd: np.ndarray
+    zdd: np.ndarray
+    force: np.ndarray
+    support_force: np.ndarray
+    support_closed: np.ndarray
+    passes: np.ndarray
+
+
+def compliance(z: ColumnWindows, use: bool) -> Compliance:
+    """The kernels' view of stored A₀⁻¹ columns."""
+    return Compliance(z.rows, z.lo, z.hi, z.index, bool(use))
 
 
 @numba.njit(cache=True)
-def schur_matrices(z_rows, z_lo, z_hi, z_index, dofs, N0, W, E, kappa, H, H_cols, H_count, invert):
+def schur_matrices(z, dofs, N0, W, E, kappa, H, H_cols, H_count, invert):
     """S(t) = I + WᵀZP − diag(κ)·H·EᵀZP for every step, or its inverse if ``invert`` (in the
     kernel: for a few wheels; `schur_inverses` chooses); shape (nt, nw, nw).
 
     Z entries come from the A₀⁻¹ columns ``z_rows[z_index[dof]]`` (`compliance.ColumnWindows`,
     zero outside their windows: wheels far apart do not see each other) at the permuted DOFs
-    ``dofs`` under the wheels.
+    ``dofs`` under the wheels (z: `Compliance`).
     """
+    z_rows, z_lo, z_hi, z_index = z.rows, z.lo, z.hi, z.index
     nt, nw, _ = N0.shape
     S = np.zeros((nt, nw, nw))
     G = np.zeros((nw, 2 * nw))
@@ -76,7 +179,7 @@ def schur_inverses(z, dofs, N0, W, E, kappa, H) -> np.ndarray:
     H_cols = np.zeros((len(H), max(len(k) for k in nonzero)), np.int64)
     for i, k in enumerate(nonzero):
         H_cols[i, :len(k)] = k
-    S = schur_matrices(z.rows, z.lo, z.hi, z.index, dofs, N0, W, E, kappa, H, H_cols,
+    S = schur_matrices(compliance(z, False), dofs, N0, W, E, kappa, H, H_cols,
                        np.array([len(k) for k in nonzero], np.int64), small)
     return S if small else np.linalg.inv(S)
 
@@ -191,16 +294,22 @@ def _wheel_residual(ewp, eep, wheel_map, kp, cp, a1, veh_ainv, zq, tq, th, Rs):
 
 
 @numba.njit(cache=True)
-def _solve_coupling(step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv, zq, H,
-                    s_inv, coupled, h_dofs, h_k, h_c, h_gap, zh, Ghh, closed, s, t, beta, scratch):
+def _solve_coupling(step, y, Bh, zq, path, veh, sup, a1, closed, unknowns, scratch):
     """Wheel Schur unknowns s and hanging-support forces t of one step, by active set.
 
     A closed support adds κ_h·h hᵀ (κ_h = k + γc/(βΔt), h = e_sleeper − e_below) to the
     effective matrix and c·h·(hᵀB̂) − k·g·h to the load; its unknown t = κ_h·hᵀu enters like a
     wheel. The state (closed where the sleeper touches, p = −(hᵀu + g) > 0, and the contact
     force k·p + c·ṗ is compressive: `support_update`) is iterated to consistency.
-    Returns the number of passes (ACTIVE_SET_MAX_ITERATIONS + 1 if it did not settle).
+    ``unknowns``: (s, t, β) filled here. Returns the number of passes
+    (ACTIVE_SET_MAX_ITERATIONS + 1 if it did not settle).
     """
+    dofs, N0, W, E = path.dofs, path.N0, path.W, path.E
+    wheel_map, kp, cp, veh_ainv = veh.wheel_map, veh.kp, veh.cp, veh.ainv
+    H, s_inv = veh.H, veh.s_inv
+    coupled = veh.coupled
+    h_dofs, h_k, h_c, h_gap, zh, Ghh = sup.dofs, sup.k, sup.c, sup.gap, sup.zh, sup.Ghh
+    s, t, beta = unknowns
     nw = dofs.shape[1]
     nh = h_dofs.shape[0]
     ew, ee, Rs, SiR, tq, th = scratch
@@ -264,9 +373,10 @@ def _state_at(y, Ah, Bh, a0, a1, d):
 
 
 @numba.njit(cache=True, inline="always")
-def record_state(n, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
-                  out_qdd):
-    """Step n of the recorded infrastructure DOFs (u, u̇, ü at ``rec_dofs``) and vehicle DOFs."""
+def record_state(n, y, Ah, Bh, a0, a1, q, qd, qdd, rec):
+    """Step n of the recorded infrastructure DOFs (u, u̇, ü at ``rec.dofs``) and vehicle DOFs."""
+    rec_dofs, out_u, out_v, out_a = rec.dofs, rec.u, rec.v, rec.a
+    out_q, out_qd, out_qdd = rec.q, rec.qd, rec.qdd
     for k in range(rec_dofs.shape[0]):
         out_u[n, k], out_v[n, k], out_a[n, k] = _state_at(y, Ah, Bh, a0, a1, rec_dofs[k])
     out_q[n] = q
@@ -275,11 +385,14 @@ def record_state(n, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a
 
 
 @numba.njit(cache=True)
-def _record(n, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
-            dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp, wheel_map,
-            coupled, static_load, out_z, out_zd, out_zdd, out_force):
-    record_state(n, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
-                  out_qdd)
+def _record(n, y, Ah, Bh, a0, a1, q, qd, qdd, path, veh, rec):
+    # Step n: the recorded DOFs and vehicles, and under each wheel z, ż, z̈ and the contact force.
+    dofs, N0, N1, N2, r, rd, rdd = path.dofs, path.N0, path.N1, path.N2, path.r, path.rd, path.rdd
+    speed, gravity, coupled = veh.speed, veh.gravity, veh.coupled
+    wheel_mass, kp, cp = veh.wheel_mass, veh.kp, veh.cp
+    wheel_map, static_load = veh.wheel_map, veh.static_load
+    out_z, out_zd, out_zdd, out_force = rec.z, rec.zd, rec.zdd, rec.force
+    record_state(n, y, Ah, Bh, a0, a1, q, qd, qdd, rec)
     for i in range(dofs.shape[1]):
         z0 = v0 = a0_ = u1 = v1 = u2 = 0.0
         for b in range(4):
@@ -309,10 +422,12 @@ def _record(n, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out
 
 
 @numba.njit(cache=True)
-def predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_mass, veh_damp,
-             veh_gravity, fq, tmp):
+def predict(ops, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh, fq, tmp):
     """Right-hand sides of a step: rhs = M·Â + C·B̂ (infrastructure; Â, B̂ already in the padded
-    vectors) and fq = M_v·Â_q + C_v·B̂_q + f_g (vehicles), with Â_q, B̂_q into Aq, Bq."""
+    vectors) and fq = M_v·Â_q + C_v·B̂_q + f_g (vehicles ``veh``: its mass, damp and
+    gravity_load), with Â_q, B̂_q into Aq, Bq."""
+    nm, m_band, c_band = ops.nm, ops.m_band, ops.c_band
+    veh_mass, veh_damp, veh_gravity = veh.mass, veh.damp, veh.gravity_load
     a0, a1, a2, a3, a4, a5 = nm[0], nm[1], nm[2], nm[3], nm[4], nm[5]
     _band_matvec(m_band, c_band, Ah_pad, Bh_pad, rhs)
     for c in range(q.shape[0]):
@@ -350,8 +465,10 @@ def advance(nm, y, Ah, Bh):
 
 
 @numba.njit(cache=True)
-def record_supports(n, y, Ah, Bh, a0, a1, h_dofs, h_k, h_c, h_gap, closed, out_force, out_closed):
+def record_supports(n, y, Ah, Bh, a0, a1, sup, closed, rec):
     # Unilateral support force (compression positive) k·p + c·ṗ while closed, p = −(Δu + g).
+    h_dofs, h_k, h_c, h_gap = sup.dofs, sup.k, sup.c, sup.gap
+    out_force, out_closed = rec.support_force, rec.support_closed
     for k in range(h_dofs.shape[0]):
         out_closed[n, k] = closed[k]
         if closed[k]:
@@ -363,11 +480,14 @@ def record_supports(n, y, Ah, Bh, a0, a1, h_dofs, h_k, h_c, h_gap, closed, out_f
 
 
 @numba.njit(cache=True)
-def _add_wheel_loads(step, rhs, fq, Ah, Bh, Bq, speed, gravity, dofs, N0, N1, r, rd, rdd,
-                     wheel_mass, kp, cp, wheel_map, static_load, coupled):
+def _add_wheel_loads(step, rhs, fq, Ah, Bh, Bq, path, veh):
     """Wheel terms of a step's right-hand sides: the rail load N·g of each wheel (coupled: its
     inertia, primary damper and irregularity terms; moving forces: the static load) and the
     irregularity force on the vehicle."""
+    dofs, N0, N1, r, rd, rdd = path.dofs, path.N0, path.N1, path.r, path.rd, path.rdd
+    speed, gravity, coupled = veh.speed, veh.gravity, veh.coupled
+    wheel_mass, kp, cp = veh.wheel_mass, veh.kp, veh.cp
+    wheel_map, static_load = veh.wheel_map, veh.static_load
     nq = fq.shape[0]
     for i in range(dofs.shape[1]):
         d = dofs[step, i]
@@ -392,9 +512,10 @@ def _add_wheel_loads(step, rhs, fq, Ah, Bh, Bq, speed, gravity, dofs, N0, N1, r,
 
 
 @numba.njit(cache=True)
-def z_correct(step, y, s, t, beta, dofs, N0, z_rows, z_lo, z_hi, z_index, zh, coupled):
-    """y −= Σ_i s_i·A₀⁻¹N_i − Σ_k (β_k − t_k)·A₀⁻¹h_k from the stored A₀⁻¹ columns (each wheel's
-    over the windows of its element's DOFs, `compliance`)."""
+def z_correct(step, y, s, t, beta, dofs, N0, z, zh, coupled):
+    """y −= Σ_i s_i·A₀⁻¹N_i − Σ_k (β_k − t_k)·A₀⁻¹h_k from the stored A₀⁻¹ columns ``z``
+    (`Compliance`: each wheel's over the windows of its element's DOFs)."""
+    z_rows, z_lo, z_hi, z_index = z.rows, z.lo, z.hi, z.index
     n = y.shape[0]
     if coupled:
         coef = np.empty(4)
@@ -414,9 +535,10 @@ def z_correct(step, y, s, t, beta, dofs, N0, z_rows, z_lo, z_hi, z_index, zh, co
 
 
 @numba.njit(cache=True)
-def resolve(step, rhs, y, work, rows, cols, inv_diag, s, t, beta, dofs, N0, h_dofs, coupled):
+def resolve(step, rhs, y, work, ops, s, t, beta, dofs, N0, h_dofs, coupled):
     """y = A₀⁻¹(rhs − Σ_i s_i·N_i + Σ_k (β_k − t_k)·h_k): the second solve of a step where the
     A₀⁻¹ columns are not stored (rhs is updated in place; wheel terms only if ``coupled``)."""
+    rows, cols, inv_diag = ops.rows, ops.cols, ops.inv_diag
     if coupled:
         for i in range(dofs.shape[1]):
             d = dofs[step, i]
@@ -457,21 +579,19 @@ def step_arrays(u, nq, nh, K):
 
 
 @numba.njit(cache=True)
-def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
-              dofs, N0, N1, N2, W, E, r, rd, rdd,
-              wheel_mass, kp, cp, wheel_map, static_load,
-              veh_mass, veh_damp, veh_ainv, veh_gravity,
-              coupled, s_inv, z_rows, z_lo, z_hi, z_index, use_z,
-              h_dofs, h_k, h_c, h_gap, zh, Ghh, closed, H,
-              u, q, rec_dofs, out_u, out_v, out_a, out_q, out_qd, out_qdd,
-              out_z, out_zd, out_zdd, out_force, out_hforce, out_hclosed, out_passes):
+def integrate(ops, path, veh, z, sup, closed, u, q, rec):
     """Run all steps from the initial state (u, q; zero velocity and acceleration).
 
-    u: infrastructure DOFs in the banded ordering (read only); q: all vehicle DOFs (block-diagonal
-    veh_* matrices, updated in place to the last step); wheel_map: (nw, nq) rows b_i in the
-    global vehicle numbering. The infrastructure state between steps is (y, Â, B̂) only
-    (`advance`).
+    ops: `Operators`; path: `WheelPath`; veh: `Coupling`; z: `Compliance`; sup: `Supports`
+    with their initial state ``closed`` (updated in place); u: infrastructure DOFs in the banded
+    ordering (read only); q: all vehicle DOFs (block-diagonal matrices of ``veh``, updated in
+    place to the last step); rec: `Recording`, filled. The infrastructure state between steps
+    is (y, Â, B̂) only (`advance`).
     """
+    rows, cols, inv_diag, m_band, nm = ops.rows, ops.cols, ops.inv_diag, ops.m_band, ops.nm
+    dofs, N0, E = path.dofs, path.N0, path.E
+    wheel_map, veh_ainv, coupled = veh.wheel_map, veh.ainv, veh.coupled
+    use_z, zh, h_dofs = z.use, sup.zh, sup.dofs
     a0, a1 = nm[0], nm[1]
     nt, nw, _ = dofs.shape
     n = u.shape[0]
@@ -485,10 +605,8 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
     scratch = _coupling_scratch(nw, q.shape[0])
     for step in range(nt):
         if step > 0:
-            predict(nm, m_band, c_band, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh_mass,
-                     veh_damp, veh_gravity, fq, tmp)
-            _add_wheel_loads(step, rhs, fq, Ah, Bh, Bq, speed, gravity, dofs, N0, N1, r, rd, rdd,
-                             wheel_mass, kp, cp, wheel_map, static_load, coupled)
+            predict(ops, Ah_pad, Bh_pad, rhs, q, qd, qdd, Aq, Bq, veh, fq, tmp)
+            _add_wheel_loads(step, rhs, fq, Ah, Bh, Bq, path, veh)
             if use_z or not (coupled or nh > 0):
                 y = rhs                 # solved in place: rhs is not needed again this step
             else:
@@ -497,22 +615,16 @@ def integrate(rows, cols, inv_diag, m_band, c_band, nm, speed, gravity,
             if coupled or nh > 0:
                 if coupled:
                     matvec(veh_ainv, fq, zq)
-                out_passes[step] = _solve_coupling(
-                    step, y, Bh, dofs, N0, W, E, wheel_map, kp, cp, a1, veh_ainv, zq, H, s_inv,
-                    coupled, h_dofs, h_k, h_c, h_gap, zh, Ghh, closed, s, t, beta, scratch)
+                rec.passes[step] = _solve_coupling(step, y, Bh, zq, path, veh, sup, a1, closed,
+                                                   (s, t, beta), scratch)
                 if use_z:
-                    z_correct(step, y, s, t, beta, dofs, N0, z_rows, z_lo, z_hi, z_index, zh,
-                               coupled)
+                    z_correct(step, y, s, t, beta, dofs, N0, z, zh, coupled)
                 else:
-                    resolve(step, rhs, y, work, rows, cols, inv_diag, s, t, beta, dofs, N0,
-                             h_dofs, coupled)
+                    resolve(step, rhs, y, work, ops, s, t, beta, dofs, N0, h_dofs, coupled)
             _vehicle_solve(step, y, fq, E, dofs, wheel_map, veh_ainv, tmp, coupled)
             advance_vehicle(nm, tmp, q, qd, qdd, Aq, Bq)
-        _record(step, y, Ah, Bh, a0, a1, q, qd, qdd, rec_dofs, out_u, out_v, out_a, out_q, out_qd,
-                out_qdd, dofs, N0, N1, N2, r, rd, rdd, speed, gravity, wheel_mass, kp, cp,
-                wheel_map, coupled, static_load, out_z, out_zd, out_zdd, out_force)
-        record_supports(step, y, Ah, Bh, a0, a1, h_dofs, h_k, h_c, h_gap, closed, out_hforce,
-                         out_hclosed)
+        _record(step, y, Ah, Bh, a0, a1, q, qd, qdd, path, veh, rec)
+        record_supports(step, y, Ah, Bh, a0, a1, sup, closed, rec)
         advance(nm, y, Ah, Bh)
 
 
