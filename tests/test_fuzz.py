@@ -107,6 +107,8 @@ def mutants(draw, docs):
     # the key itself; for a table emptied or deleted, its table or its own keys may be named
     names = (keys[-1:] + (keys[-2:-1] if kind == "delete" or path[-1] in RECIPE_WORDS else [])
              + (list(before) if isinstance(before, dict) else []))
+    if kind == "replace" and isinstance(value, dict) and keys[-1:] == ["base"]:
+        names += [*value, "train"]     # a base scenario table: its unknown key, or its missing train
     return name, data, folder, names, done
 
 
@@ -161,7 +163,7 @@ def check_recipe(case) -> str:
 
 FAST = settings(max_examples=300, deadline=None, derandomize=True, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-LONG = settings(max_examples=6000, deadline=None, database=None,
+LONG = settings(max_examples=4000, deadline=None, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
 

@@ -408,6 +408,10 @@ BAD_SCENARIOS = [   # (changes to SMALL, the key the message must name): every e
     (accel(rate_hz=10, highpass_hz=50), "highpass_hz"),
     (accel(rate_hz=1e9), "rate_hz"),
     (accel(bandwidth_hz=20, highpass_hz=30), "highpass_hz"),
+    (accel(rate_hz=1e-300), "rate_hz"),
+    ({"track": {"overrides": {"sleeper_spacing_m": 1e-6}}}, "sleeper_spacing_m"),
+    ({"geometry": {"approach_length_m": 3, "after_length_m": 2, "rail_elements_per_sleeper": 10**7}},
+     "rail_elements_per_sleeper"),
 ]
 
 

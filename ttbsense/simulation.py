@@ -110,15 +110,18 @@ def preflight(scenario: Scenario) -> Layout:
                             "solver.max_frequency_hz or a smaller dt_s)")
     columns, histories = estimated_bytes(scenario, layout, n_steps)
     if columns + histories > MAX_MEMORY_BYTES:
-        change = ("shorten geometry.approach_length_m / after_length_m or bridge.length_m, or coarsen the mesh"
+        change = ("shorten geometry.approach_length_m / after_length_m or bridge.length_m, or coarsen the mesh: "
+                  "geometry.rail_elements_per_sleeper / bridge_elements_per_sleeper / bridge_element_length_m, "
+                  "track sleeper_spacing_m"
                   if columns > histories else
                   f"fewer sensors (now {len(scenario.sensors)}), a larger solver.dt_s or a shorter crossing")
         raise ScenarioError(
             f"geometry: a model of ~{estimated_dofs(layout)} DOFs over {n_steps} steps needs "
             f"~{(columns + histories) / 2**30:.1f} GiB; allowed: at most {MAX_MEMORY_BYTES / 2**30:g} GiB ({change})")
+    dt = sol.dt_s or 1 / (2 * sol.max_frequency_hz)
     for spec in scenario.sensors:
         validate(spec, scenario, layout)
-        check_filters(spec, 1 / (scenario.solver.dt_s or 1 / (2 * scenario.solver.max_frequency_hz)))
+        check_filters(spec, 1 / dt, n_steps * dt)
     if scenario.track is not None:
         lo, hi = -layout.n_approach_sleepers, layout.n_sleepers - 1 - layout.n_approach_sleepers
         bad = [k for k in scenario.sleepers_from_bridge if not lo <= k <= hi]
