@@ -107,8 +107,8 @@ def mutants(draw, docs):
     # the key itself; for a table emptied or deleted, its table or its own keys may be named
     names = (keys[-1:] + (keys[-2:-1] if kind == "delete" or path[-1] in RECIPE_WORDS else [])
              + (list(before) if isinstance(before, dict) else []))
-    if kind == "replace" and isinstance(value, dict) and keys[-1:] == ["base"]:
-        names += [*value, "train"]     # a base scenario table: its unknown key, or its missing train
+    if kind == "replace" and isinstance(value, dict):
+        names += [*value, *(["train"] if keys[-1:] == ["base"] else [])]   # its keys; a base's missing train
     return name, data, folder, names, done
 
 

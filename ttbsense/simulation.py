@@ -121,7 +121,7 @@ def preflight(scenario: Scenario) -> Layout:
     dt = sol.dt_s or 1 / (2 * sol.max_frequency_hz)
     for spec in scenario.sensors:
         validate(spec, scenario, layout)
-        check_filters(spec, 1 / dt, n_steps * dt)
+        check_filters(spec, 1 / dt)
     if scenario.track is not None:
         lo, hi = -layout.n_approach_sleepers, layout.n_sleepers - 1 - layout.n_approach_sleepers
         bad = [k for k in scenario.sleepers_from_bridge if not lo <= k <= hi]

@@ -27,13 +27,15 @@ def track_dofs(spec: SensorSpec, infra) -> np.ndarray:
     return np.zeros(0, int)
 
 
-def check_filters(spec: SensorSpec, solver_rate_hz: float, duration_s: float) -> None:
-    """The sensor's rate and filters against the solver rate, its own Nyquist frequency and the
-    crossing's duration (at least two samples)."""
+MIN_RATE_RATIO = 1e-6     # sensor rate / solver rate below which the anti-alias filter is singular
+
+
+def check_filters(spec: SensorSpec, solver_rate_hz: float) -> None:
+    """The sensor's rate and filters against the solver rate and its own Nyquist frequency."""
     f = f"sensors[{spec.id!r}]"
-    if spec.rate_hz * duration_s < 1:
-        raise ScenarioError(f"{f}.rate_hz: got {spec.rate_hz}; allowed: >= {1 / duration_s:.6g} Hz (at least two "
-                            f"samples over the {duration_s:.6g} s crossing)")
+    if spec.rate_hz < MIN_RATE_RATIO * solver_rate_hz:
+        raise ScenarioError(f"{f}.rate_hz: got {spec.rate_hz}; allowed: >= {MIN_RATE_RATIO * solver_rate_hz:.6g} Hz "
+                            f"({MIN_RATE_RATIO:g} × the solver rate {solver_rate_hz:.6g} Hz: the anti-alias filter's limit)")
     if spec.rate_hz > solver_rate_hz * (1 + 1e-9):
         raise ScenarioError(f"{f}.rate_hz: got {spec.rate_hz}; allowed: <= the solver rate "
                             f"{solver_rate_hz:.6g} Hz (raise solver.max_frequency_hz to sample faster)")
