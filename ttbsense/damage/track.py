@@ -52,8 +52,9 @@ class HangingSleepers:
         bad = [i for i in idx if not 0 <= i < n_sleepers]
         if bad:
             lo, hi = -first_bridge_sleeper, n_sleepers - 1 - first_bridge_sleeper
+            key = "from_bridge" if self.from_bridge is not None else "x_from_bridge_m"
             raise ScenarioError(
-                f"{field}: sleeper {bad[0] - first_bridge_sleeper} (from the bridge) is outside the "
+                f"{field}.{key}: sleeper {bad[0] - first_bridge_sleeper} (from the bridge) is outside the "
                 f"track; allowed: {lo} … {hi} ({lo * spacing_m:.1f} … {hi * spacing_m:.1f} m)")
         return idx
 
