@@ -89,7 +89,7 @@ def test_hanging_sleepers_on_the_bridge_work_too():
 
 @pytest.mark.parametrize("hanging, match", [
     ({"from_bridge": -3, "gap_m": -0.001}, r"gap_m: got -0.001"),
-    ({"from_bridge": -3000, "gap_m": 0.001}, r"hanging_sleepers\[0\].from_bridge: sleeper -3000 .* outside the track"),
+    ({"from_bridge": -3000, "gap_m": 0.001}, r"hanging_sleepers\[0\].from_bridge/count: sleeper -3000 .* outside the track"),
     ({"from_bridge": -3, "gap_m": 0.001, "stiffness_factor": 0}, r"stiffness_factor: got 0"),
     ({"gap_m": 0.001}, r"exactly one of from_bridge"),
     ({"from_bridge": -3, "gap": 0.001}, r"unknown key 'gap'.*Did you mean 'gap_m'"),

@@ -412,6 +412,11 @@ BAD_SCENARIOS = [   # (changes to SMALL, the key the message must name): every e
     ({"track": {"overrides": {"sleeper_spacing_m": 1e-6}}}, "sleeper_spacing_m"),
     ({"geometry": {"approach_length_m": 3, "after_length_m": 2, "rail_elements_per_sleeper": 10**7}},
      "rail_elements_per_sleeper"),
+    # found by the long fuzz (24 GB before the OOM killer): sizes that are not the layout's
+    ({"track": {"hanging_sleepers": [{"from_bridge": 2, "count": 10**18, "gap_m": 0.001}]}}, "count"),
+    ({"irregularity": {"psd": "FRA5", "seed": 1, "sample_step_m": 1e-300}}, "sample_step_m"),
+    ({"bridge": {"length_m": 10, "damage": [{"type": "crack", "x_m": 5, "depth_ratio": 0.2, "section_depth_m": 1,
+                                             "elements_per_side": 10**18}]}}, "elements_per_side"),
 ]
 
 

@@ -61,9 +61,14 @@ MIN_STEPS = 10
 MAX_MEMORY_BYTES = 6 * 2**30
 
 
-def estimated_dofs(layout: Layout) -> int:
-    """Infrastructure DOFs of a layout (rail and bridge w, θ per node, two per sleeper), ±5 %."""
-    return 2 * (layout.rail_elements + 1) + 2 * layout.n_sleepers + 2 * (layout.bridge_elements + 1)
+MAX_PROFILE_POINTS = 20_000_000   # samples of a synthesised rail profile (model length / sample step)
+
+
+def estimated_dofs(layout: Layout, damage=()) -> int:
+    """Infrastructure DOFs of a layout (rail and bridge w, θ per node, two per sleeper, and a
+    crack's refinement), ±5 %."""
+    refined = sum(4 * getattr(d, "elements_per_side", 0) for d in damage)
+    return 2 * (layout.rail_elements + 1) + 2 * layout.n_sleepers + 2 * (layout.bridge_elements + 1) + refined
 
 
 def estimated_steps(scenario: Scenario, layout: Layout) -> int:
@@ -81,7 +86,7 @@ def estimated_steps(scenario: Scenario, layout: Layout) -> int:
 def estimated_bytes(scenario: Scenario, layout: Layout, n_steps: int) -> tuple[int, int]:
     """Peak memory of a crossing's solve, roughly: (the A₀⁻¹ columns at the running beam for the
     wheel coupling, the histories of bridge, sensors, vehicles and wheels: u, v, a per step)."""
-    n = estimated_dofs(layout)
+    n = estimated_dofs(layout, scenario.damage)
     running = 2 * ((layout.rail_elements if scenario.track is not None else layout.bridge_elements) + 1)
     columns = 8 * running * n if scenario.solver.interaction else 0
     wheels = sum(len(v.axle_offsets_m) for v in scenario.vehicles)
@@ -112,12 +117,17 @@ def preflight(scenario: Scenario) -> Layout:
     if columns + histories > MAX_MEMORY_BYTES:
         change = ("shorten geometry.approach_length_m / after_length_m or bridge.length_m, or coarsen the mesh: "
                   "geometry.rail_elements_per_sleeper / bridge_elements_per_sleeper / bridge_element_length_m, "
-                  "track sleeper_spacing_m"
+                  "track sleeper_spacing_m, a crack's elements_per_side"
                   if columns > histories else
                   f"fewer sensors (now {len(scenario.sensors)}), a larger solver.dt_s or a shorter crossing")
         raise ScenarioError(
-            f"geometry: a model of ~{estimated_dofs(layout)} DOFs over {n_steps} steps needs "
+            f"geometry: a model of ~{estimated_dofs(layout, scenario.damage)} DOFs over {n_steps} steps needs "
             f"~{(columns + histories) / 2**30:.1f} GiB; allowed: at most {MAX_MEMORY_BYTES / 2**30:g} GiB ({change})")
+    irr = scenario.irregularity
+    if not irr.is_smooth and not irr.file and layout.model_length_m / irr.sample_step_m > MAX_PROFILE_POINTS:
+        raise ScenarioError(f"irregularity.sample_step_m: got {irr.sample_step_m}, "
+                            f"{layout.model_length_m / irr.sample_step_m:.3g} samples over the {layout.model_length_m:.6g} m "
+                            f"model; allowed: at most {MAX_PROFILE_POINTS} samples (a larger sample step)")
     dt = sol.dt_s or 1 / (2 * sol.max_frequency_hz)
     for spec in scenario.sensors:
         validate(spec, scenario, layout)

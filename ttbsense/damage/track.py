@@ -46,13 +46,14 @@ class HangingSleepers:
                         field: str) -> list[int]:
         """Global sleeper indices (0 = left end of the track)."""
         if self.from_bridge is not None:
-            idx = [first_bridge_sleeper + self.from_bridge + k for k in range(self.count)]
+            first, last = first_bridge_sleeper + self.from_bridge, first_bridge_sleeper + self.from_bridge + self.count - 1
+            idx = [first, last] if not (0 <= first and last < n_sleepers) else list(range(first, last + 1))
         else:
             idx = [first_bridge_sleeper + int(math.floor(x / spacing_m + 0.5)) for x in self.x_from_bridge_m]
         bad = [i for i in idx if not 0 <= i < n_sleepers]
         if bad:
             lo, hi = -first_bridge_sleeper, n_sleepers - 1 - first_bridge_sleeper
-            key = "from_bridge" if self.from_bridge is not None else "x_from_bridge_m"
+            key = "from_bridge/count" if self.from_bridge is not None else "x_from_bridge_m"
             raise ScenarioError(
                 f"{field}.{key}: sleeper {bad[0] - first_bridge_sleeper} (from the bridge) is outside the "
                 f"track; allowed: {lo} … {hi} ({lo * spacing_m:.1f} … {hi * spacing_m:.1f} m)")
