@@ -119,9 +119,10 @@ def preflight(scenario: Scenario) -> Layout:
                   "geometry.rail_elements_per_sleeper / bridge_elements_per_sleeper / bridge_element_length_m, "
                   "track sleeper_spacing_m, a crack's elements_per_side"
                   if columns > histories else
-                  f"fewer sensors (now {len(scenario.sensors)}), a larger solver.dt_s or a shorter crossing")
+                  f"fewer sensors (now {len(scenario.sensors)}), a larger solver.dt_s, or a shorter or faster "
+                  f"crossing: geometry lengths, train.speed_km_h = {3.6 * scenario.speed_m_s:.6g}")
         raise ScenarioError(
-            f"geometry: a model of ~{estimated_dofs(layout, scenario.damage)} DOFs over {n_steps} steps needs "
+            f"{'geometry' if columns > histories else 'crossing'}: a model of ~{estimated_dofs(layout, scenario.damage)} DOFs over {n_steps} steps needs "
             f"~{(columns + histories) / 2**30:.1f} GiB; allowed: at most {MAX_MEMORY_BYTES / 2**30:g} GiB ({change})")
     irr = scenario.irregularity
     if not irr.is_smooth and not irr.file and layout.model_length_m / irr.sample_step_m > MAX_PROFILE_POINTS:
