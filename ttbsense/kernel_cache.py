@@ -24,7 +24,7 @@ KERNEL = re.compile(r"^@numba\.njit", re.MULTILINE)
 STAMP = "__pycache__/ttbsense-kernels.sha256"
 #: Wall time of compiling the kernels a bonded crossing uses, on the 2-core development machine
 #: (`tests/benchmarks/bench_solver.py --cold`); the Hertzian kernels add a few seconds on first use.
-COMPILE_SECONDS = 30.0
+COMPILE_SECONDS = 40.0
 _checked = False
 
 
@@ -74,7 +74,7 @@ def compile_notice() -> str:
 def is_warm(root: Path = PACKAGE) -> bool:
     """True if the compiled kernels are cached for the current sources: the stamp matches them
     and every module with kernels has numba's cache index files beside it (else the first solve
-    compiles, ~30 s)."""
+    compiles, ~40 s)."""
     try:
         modules = compiled_modules(root)
         stamp = root / STAMP
