@@ -214,7 +214,7 @@ def test_the_card_is_complete_and_describes_what_was_drawn(tmp_path):
     assert "  - structural-health-monitoring" in front
     assert "- split: crossings\n        path: crossings.parquet" in front
     assert "- split: sensors\n        path: sensors.parquet" in front
-    assert "- split: train\n        path: data/train-*.parquet" in front and "split: test" in front
+    assert "- split: train\n        path: data/train-?????-of-?????.parquet" in front and "split: test" in front
     card = json.loads(pq.read_schema(root / "crossings.parquet").metadata[CARD_KEY.encode()])
     drawn = card["drawn"]
     assert drawn.startswith("2 simulated crossings of Xia2003_50m (12 m) by Manchester_x1 at 120 km/h")

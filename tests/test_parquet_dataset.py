@@ -50,7 +50,7 @@ def test_layout_card_and_metadata(root):
     files = sorted(p.name for p in (root / "data").glob("*.parquet"))
     assert files == ["test-00000-of-00001.parquet", "train-00000-of-00002.parquet", "train-00001-of-00002.parquet"]
     readme = (root / "README.md").read_text()
-    assert readme.startswith("---\nlicense: cc-by-4.0\npretty_name:") and "path: data/train-*.parquet" in readme
+    assert readme.startswith("---\nlicense: cc-by-4.0\npretty_name:") and "path: data/train-?????-of-?????.parquet" in readme
     card = json.loads(pq.ParquetFile(root / "data" / files[0]).metadata.metadata[CARD_KEY.encode()])
     assert card["n_crossings"] == 3 and card["splits"] == {"train": 2, "test": 1}
     assert open_dataset(root).card == card

@@ -201,7 +201,6 @@ def recipe_from_dict(data: dict, base_dir: Path | None = None) -> Recipe:
     if "sensors" in data:
         base["sensors"] = data["sensors"]
     sampling = data.get("sampling", "random")
-    require(sampling in ("random", "grid", "zip"), "recipe.sampling", sampling, "'random', 'grid' or 'zip'")
     pps = _positive_int(data, "passes_per_state", 1)
     sps = _positive_int(data, "states_per_site", 1)
     sites = _positive_int(data, "sites", None)

@@ -283,7 +283,8 @@ class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="ttbsense", description=__doc__, formatter_class=HelpFormatter)
     parser.add_argument("--version", action="version", version=f"ttbsense {__version__}")
-    parser.add_argument("--log-level", default="WARNING", help="logging level")
+    parser.add_argument("--log-level", default="WARNING", type=str.upper,
+                        choices=["DEBUG", "INFO", "WARNING", "ERROR"], help="logging level")
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser = functools.partial(sub.add_parser, formatter_class=HelpFormatter)
     run = sub.add_parser("run", help="simulate one crossing of a scenario file")
@@ -346,7 +347,7 @@ def main(argv: list[str] | None = None) -> int:
                      help="Markdown, as shipped in ttbsense/docs/scenario_reference.md")
     sch.set_defaults(func=_schema)
     args = parser.parse_args(argv)
-    logging.basicConfig(level=args.log_level.upper(), format="%(levelname)s %(name)s: %(message)s")
+    logging.basicConfig(level=args.log_level, format="%(levelname)s %(name)s: %(message)s")
     try:
         return args.func(args)
     except BrokenPipeError:                      # output piped into head, less, …: not an error

@@ -166,6 +166,7 @@ def check_recipe(data: dict, base: dict) -> None:
         file_name("recipe.name", data["name"])
     require(isinstance(data.get("description", ""), str), "recipe.description", data.get("description"), "a string")
     sampling = data.get("sampling", "random")
+    require(sampling in ("random", "grid", "zip"), "recipe.sampling", sampling, "'random', 'grid' or 'zip'")
     check_count("recipe.crossings", data.get("crossings", 1), 1, MAX_SOLVES)
     for key in ("sites", "states_per_site", "passes_per_state"):
         check_count(f"recipe.{key}", data.get(key, 1), 1, MAX_SOLVES)

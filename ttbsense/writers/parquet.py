@@ -324,7 +324,7 @@ def describe_draws(labels: pa.Table) -> str:
 
 
 def _card_markdown(card: dict, splits: dict[str, int]) -> str:
-    configs = "\n".join(f"      - split: {s}\n        path: data/{s}-*.parquet" for s in splits)
+    configs = "\n".join(f"      - split: {s}\n        path: data/{s}-?????-of-?????.parquet" for s in splits)
     sensor_rows = "\n".join(f"| `{s['id']}` | {s['kind']} | {s['unit']} | {s['rate_hz']:g} | {s['n_samples']} |"
                             for s in card["sensors"])
     tags = "\n".join(f"  - {t}" for t in TAGS)
