@@ -221,3 +221,15 @@ def test_the_card_is_complete_and_describes_what_was_drawn(tmp_path):
     assert "1 healthy, 1 with stiffness loss (severity 0.1; at 5.75 m)" in drawn
     assert "Hanging sleepers in 1 crossing (1 sleepers, gaps 1 mm)" in drawn
     assert drawn in readme and "Recipe note: prose that may be out of date" in readme
+
+
+def test_a_sensor_named_like_a_section_channel_is_refused_before_the_run(tmp_path, capsys, monkeypatch):
+    """`section0_disp` is the midspan channel of a one-span bridge: refused before simulating."""
+    import ttbsense.simulation
+
+    toml = tmp_path / "clash.toml"
+    toml.write_text(SENSORLESS + '[[sensors.sensor]]\nid = "section0_disp"\nkind = "bridge_displacement"\n'
+                    'preset = "LVDT"\nx_m = 6.0\n')
+    monkeypatch.setattr(ttbsense.simulation, "simulate", lambda *a, **k: pytest.fail("simulated"))
+    assert main(["run", str(toml), "--out", str(tmp_path / "out")]) == 2
+    assert "section0_disp" in capsys.readouterr().err and not (tmp_path / "out").exists()

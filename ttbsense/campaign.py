@@ -328,7 +328,7 @@ def plan(recipe: Recipe) -> list[Task]:
 
 def _draw_level(recipe: Recipe, keys: list[str], seq, rng=None) -> dict:
     rng = rng if rng is not None else np.random.default_rng(seq)
-    return {key: draw(recipe.parameters[key], rng, f"recipe.parameters.{key!r}")
+    return {key: draw(recipe.parameters[key], rng, f"recipe.parameters[{key!r}]")
             for key in keys if not _is_grid(recipe.parameters[key])}
 
 
@@ -340,7 +340,7 @@ def _scenario(recipe: Recipe, i: int, point: dict, drawn: dict, pass_keys: list[
         if key in point:
             value = point[key]
         elif key in pass_keys:
-            value = draw(recipe.parameters[key], rng, f"recipe.parameters.{key!r}")
+            value = draw(recipe.parameters[key], rng, f"recipe.parameters[{key!r}]")
         else:
             value = drawn[key]
         _set(data, key, value)

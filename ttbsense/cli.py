@@ -23,6 +23,10 @@ def _run(args) -> int:
     from .simulation import simulate
 
     scenario = load_scenario(args.scenario)
+    if args.out and not args.no_parquet:
+        from .sensors.sections import check_ids_free
+
+        check_ids_free(scenario)
     result = simulate(scenario)
     summary = result.summary()
     if args.summary_json:
@@ -322,7 +326,7 @@ def main(argv: list[str] | None = None) -> int:
     view.set_defaults(func=_view)
     plot = sub.add_parser("plot", help="run a scenario file and write its figures as PNGs")
     plot.add_argument("scenario", help="scenario TOML file (run first unless only model_sketch "
-                                       "is asked)")
+                                       "or bridge_modes is asked)")
     plot.add_argument("--figures", default="all",
                       help="comma-separated figure names, or all: model_sketch, "
                            "vehicle_response, contact_force_time, contact_force_space, "

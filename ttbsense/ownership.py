@@ -33,9 +33,9 @@ FORMAT = "ttbsense-dataset"
 LEGACY = ("manifest.parquet", "crossings.parquet")   # written before the marker existed
 #: Relative paths of the files a dataset owns (the only ones ``restart`` or a rewrite deletes).
 OWNED = re.compile(r"(ttbsense\.json|manifest\.parquet|crossings\.parquet|sensors\.parquet|README\.md"
-                   r"|data/[^/]+-\d{5}-of-\d{5}\.parquet|parts/(signals|labels)-\d{6}\.parquet"
-                   r"|\.campaign/manifest\.pq|\.campaign/parts/(signals|labels)-\d{6}\.pq"
-                   r"|recordings/crossing-\d{5}\.rrd|fields/crossing-\d{5}\.parquet)")
+                   r"|data/[^/]+-\d{5,}-of-\d{5,}\.parquet|parts/(signals|labels)-\d{6,}\.parquet"
+                   r"|\.campaign/manifest\.pq|\.campaign/parts/(signals|labels)-\d{6,}\.pq"
+                   r"|recordings/crossing-\d{5,}\.rrd|fields/crossing-\d{5,}\.parquet)")
 #: (``manifest.parquet`` and ``parts/``: the campaign state of datasets written before ``.campaign/``)
 OWNED_FOLDERS = ("data", "parts", ".campaign/parts", ".campaign", "recordings", "fields")
 UNREADABLE_LOCK_STALE_S = 60.0   # a lock file without a readable owner this old is stale

@@ -1158,7 +1158,7 @@ def save_figures(result_or_scenario, names: str | Iterable[str] | None, out_dir:
     """Render figures to ``out_dir/<scenario>_<figure>.png`` (atomic writes); returns the paths.
 
     A Scenario (or a Model) is run first unless only figures drawn before the run are asked
-    (``model_sketch``). ``time_s`` picks the instant of ``model_deformation``.
+    (``NEEDS_NO_RUN``: ``model_sketch``, ``bridge_modes``). ``time_s`` picks the instant of ``model_deformation``.
     """
     from .result import Result
     from .simulation import Model, simulate

@@ -180,7 +180,7 @@ def check_recipe(data: dict, base: dict) -> None:
     require(isinstance(params, dict), "recipe.parameters", params, "a table of dotted scenario keys")
     for key, spec in params.items():
         require(all(key.split(".")), "recipe.parameters", key, "dotted scenario keys such as 'train.speed_km_h'")
-        check_distribution(f"recipe.parameters.{key!r}", spec, sampling)
+        check_distribution(f"recipe.parameters[{key!r}]", spec, sampling)
     if sampling in ("grid", "zip"):
         lengths = [len(v["grid"]) for v in params.values() if isinstance(v, dict) and "grid" in v]
         n = math.prod(lengths) if sampling == "grid" else max(lengths, default=1)

@@ -40,6 +40,18 @@ def section_observations(result) -> tuple[Observation, ...]:
     return tuple(out)
 
 
+def check_ids_free(scenario) -> None:
+    """Refuse, before any work, sensor ids of the form ``section{i}_{disp,accel,moment}`` for a
+    section the scenario has: they are the model's section channels."""
+    n = len(scenario.sections_m) or max(1, len(scenario.bridge.supports) - 1)   # or one per span
+    reserved = {f"section{i}_{suffix}" for i in range(n)
+                for suffix in ("disp", "accel", "moment")}
+    taken = sorted({s.id for s in scenario.sensors} & reserved)
+    if taken:
+        raise ScenarioError(f"sensors: the ids {taken} are reserved for the model's section "
+                            "channels; rename those sensors")
+
+
 def with_section_channels(result):
     """The result with the section channels appended to its observations (ids must be free)."""
     extra = section_observations(result)
