@@ -43,7 +43,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .recipe_checks import SPLIT_OPTIONS, check_recipe
+from .recipe_checks import DISTRIBUTIONS, SPLIT_OPTIONS, check_recipe
 from .tomlfile import read_toml
 from .ownership import claim, fingerprint, locked, write_marker
 from .kernel_cache import COMPILE_SECONDS, is_warm
@@ -59,7 +59,6 @@ RECIPE_KEYS = {"name", "description", "base", "sampling", "crossings", "seed", "
                "hanging_sleepers", "splits", "noise_realisations", "sensors", "shard_size",
                "sites", "states_per_site", "passes_per_state", "trains_per_state"}
 LEVELS = ("site", "state", "pass")
-DISTRIBUTIONS = {"uniform", "normal", "loguniform", "integers", "choice", "grid"}
 SPLIT_KEYS = {"hold_out", *SPLIT_OPTIONS}
 SPLIT_SEED_KEY = 2**32 - 1     # spawn key of the split draws: SeedSequence(seed, spawn_key=(it,))
 
@@ -70,7 +69,7 @@ def draw(spec, rng: np.random.Generator, field: str):
         return spec
     kinds = [k for k in spec if k in DISTRIBUTIONS]
     if len(kinds) != 1:
-        bad = [k for k in spec if k not in DISTRIBUTIONS | {"min", "max", "weights", "level"}]
+        bad = [k for k in spec if k not in {*DISTRIBUTIONS, "min", "max", "weights", "level"}]
         if bad:
             raise unknown_name(f"{field}", bad[0], DISTRIBUTIONS)
         return spec                                           # a plain table value
@@ -219,7 +218,6 @@ def recipe_from_dict(data: dict, base_dir: Path | None = None) -> Recipe:
                noise_realisations=int(data.get("noise_realisations", 1)),
                shard_size=int(data.get("shard_size", 100)), passes_per_state=pps, states_per_site=sps,
                sites=sites)
-    require(r.noise_realisations >= 1, "recipe.noise_realisations", r.noise_realisations, ">= 1")
     for key, spec in r.parameters.items():
         level_of(key, spec)
     _check_split_rule(r)

@@ -55,7 +55,8 @@ def check_distribution(field: str, spec, sampling: str) -> None:
     kinds = [k for k in spec if k in DISTRIBUTIONS]
     if not kinds:
         extra = [k for k in spec if k in ("min", "max", "weights")]
-        require(not extra, field, spec, f"one of {', '.join(DISTRIBUTIONS)} with {extra[0] if extra else ''}")
+        require(not extra, field, spec, "min/max only inside a distribution table ({normal = [μ, σ], "
+                "min = …, max = …}), weights only with choice")
         typo = [k for k in spec if difflib.get_close_matches(str(k), DISTRIBUTIONS, n=1, cutoff=0.75)]
         if typo:                                              # {unifrom = […]} is no plain table
             raise unknown_name(field, str(typo[0]), DISTRIBUTIONS)
@@ -126,7 +127,9 @@ def check_splits(splits, parameters: dict, base: dict) -> None:
     """Fractions in [0, 1] summing to 1, or a hold-out rule on a known key with [low, high] ranges."""
     require(isinstance(splits, dict) and splits, "recipe.splits", splits,
             "a non-empty table of fractions (train = 0.8, …) or a hold_out rule")
-    splits = {k: v for k, v in splits.items() if k not in SPLIT_OPTIONS}
+    given, splits = splits, {k: v for k, v in splits.items() if k not in SPLIT_OPTIONS}
+    require(splits, "recipe.splits", given, f"split fractions (train = 0.8, …) or a hold_out rule besides "
+            f"the options {', '.join(sorted(SPLIT_OPTIONS))}")
     if "hold_out" in splits:
         key = splits["hold_out"]
         require(isinstance(key, str), "recipe.splits.hold_out", key, "a dotted scenario key")

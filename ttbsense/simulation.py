@@ -139,7 +139,6 @@ def preflight(scenario: Scenario) -> Layout:
         if bad:
             raise ScenarioError(f"output.sleepers_from_bridge: got {list(scenario.sleepers_from_bridge)}; "
                                 f"allowed: sleepers {lo} … {hi}")
-    if scenario.track is not None:
         for i, h in enumerate(scenario.hanging_sleepers):
             h.sleeper_indices(layout.n_approach_sleepers, layout.n_sleepers, layout.sleeper_spacing_m,
                               f"track.hanging_sleepers[{i}]")
