@@ -204,7 +204,11 @@ def locked(store: Store):
                 f"dataset folder: {str(store)!r} is being written by another run (pid {owner['pid']} "
                 f"on {owner['hostname']}); allowed: one run per folder. Wait for it, or choose another "
                 f"--out; if no such run exists, delete {LOCK} in that folder")
-        log.warning("%s: removing a stale lock (%s)", store, _read_text(store, LOCK).strip()[:200])
+        try:
+            stale = _read_text(store, LOCK).strip()[:200]
+        except FileNotFoundError:                           # its owner just removed it: try again
+            continue
+        log.warning("%s: removing a stale lock (%s)", store, stale)
         store.delete(LOCK)
     else:
         raise DatasetFolderError(f"dataset folder: {str(store)!r}: could not take its lock {LOCK}")
